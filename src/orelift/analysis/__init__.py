@@ -1,0 +1,1 @@
+"""Post-processing of trajectories: metrics (30)-(34), contact statistics, periodic-state check."""

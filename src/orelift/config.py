@@ -1,0 +1,329 @@
+"""Case configuration: typed, validated, TOML in and out (defaults = MODEL.md section 5).
+
+Every quantity is SI. Dimensionless groups of the paper (f*D/U, A/D, beta, lambda) are derived
+properties of :class:`Case`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import tomli_w
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Poisson = Annotated[float, Field(gt=-1.0, lt=0.5, allow_inf_nan=False)]
+Restitution = Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
+
+
+class ConfigError(ValueError):
+    """A configuration that breaks a rule; the message names the field, the value and the rule."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class Fluid(_Section):
+    """Carrier liquid (sea water in the paper)."""
+
+    density: Positive = Field(1000.0, description="rho_f [kg/m^3]")
+    viscosity: Positive = Field(1.0e-3, description="dynamic viscosity mu_f [Pa s]")
+
+
+class HarmonicMotion(_Section):
+    """Lateral riser motion x_c = A sin(2 pi f t + phi0), y_c = 0 (paper eq. 29)."""
+
+    kind: Literal["harmonic"] = "harmonic"
+    amplitude: NonNegative = Field(0.1, description="A_m [m]")
+    frequency: Positive = Field(1.0, description="f [Hz]")
+    phase: Finite = Field(0.0, description="phi0 [rad]")
+
+
+class Riser(_Section):
+    """Rigid straight pipe with an axial flow profile that translates with the pipe."""
+
+    diameter: Positive = Field(0.1, description="inner diameter D [m]")
+    axial_velocity: Positive = Field(1.0, description="axial flow velocity on the axis U [m/s]")
+    profile: Literal["power_law", "poiseuille"] = Field(
+        "power_law", description="axial profile: U(1-r/R)^(1/n) (eq. 29) or U(1-r^2/R^2)"
+    )
+    profile_exponent: Annotated[float, Field(ge=1.0, allow_inf_nan=False)] = Field(
+        6.0, description="n of the power law [-]"
+    )
+    axis_smoothing: Annotated[float, Field(gt=0.0, lt=0.5, allow_inf_nan=False)] = Field(
+        0.01,
+        description="radius, as a fraction of R, inside which the power-law cusp on the axis is "
+        "replaced by a C2 even polynomial in r [-]",
+    )
+    youngs_modulus: Positive = Field(200.0e9, description="E_w [Pa]")
+    poisson_ratio: Poisson = Field(0.3, description="nu_w [-]")
+    motion: HarmonicMotion = Field(default_factory=HarmonicMotion)
+
+
+class Particle(_Section):
+    """The ore sphere."""
+
+    diameter: Positive = Field(0.015, description="d [m]")
+    density: Positive = Field(2000.0, description="rho_p [kg/m^3]")
+    youngs_modulus: Positive = Field(60.0e9, description="E_p [Pa]")
+    poisson_ratio: Poisson = Field(0.26, description="nu_p [-]")
+
+
+class Release(_Section):
+    """Initial state: at rest relative to the local fluid, offset (x, y) from the riser axis."""
+
+    x: Finite = Field(0.0, description="offset from the axis in x at t = 0 [m]")
+    y: Finite = Field(0.0, description="offset from the axis in y at t = 0 [m]")
+
+
+class Contact(_Section):
+    """Hertzian soft-sphere spring-dashpot wall contact, eqs (12)-(27)."""
+
+    enabled: bool = True
+    restitution: Restitution = Field(0.76, description="normal restitution e_n of a dry impact [-]")
+    tangential_restitution: Restitution = Field(0.7, description="tangential restitution e_t [-]")
+    friction: NonNegative = Field(0.2, description="Coulomb friction coefficient mu_c [-]")
+    normal_force: Literal["clipped", "attractive"] = Field(
+        "clipped",
+        description="'clipped': F_n >= 0, damping calibrated so the rebound equals e_n; "
+        "'attractive': F_n may pull, damping from the closed form sqrt(5)|ln e|/sqrt(ln^2 e+pi^2)",
+    )
+    damping_mass: Literal["particle", "effective"] = Field(
+        "particle",
+        description="mass M_eq in the dashpot (19): the particle mass (paper) or the "
+        "added-mass-augmented mass that divides the contact force in (2)",
+    )
+
+
+class Forces(_Section):
+    """Which terms of the equation of motion (1) act, and which laws they use."""
+
+    drag: bool = True
+    drag_law: Literal["paper", "clift_gauvin", "stokes"] = Field(
+        "paper",
+        description="'paper': eqs (3)-(6) with 0.42 K_F1 filling 100 <= Re_p <= 1e5; "
+        "'clift_gauvin': smooth Clift-Gauvin curve times K_F1; 'stokes': 24/Re_p, no wall factor",
+    )
+    lift: bool = True
+    added_mass: bool = True
+    added_mass_derivative: Literal["material", "path"] = Field(
+        "material", description="fluid acceleration in F_AM: Du/Dt (default) or du/dt along the path"
+    )
+    pressure_gradient: bool = True
+    history: bool = Field(False, description="Basset history force (not yet implemented)")
+    gravity: bool = Field(True, description="gravity and buoyancy (rho_p - rho_f) V g")
+
+
+class Solver(_Section):
+    """Time integration: adaptive Dormand-Prince 5(4) with located contact events."""
+
+    mode: Literal["adaptive", "paper"] = Field(
+        "adaptive",
+        description="'adaptive': error control, exact contact start, contact steps from the Hertz "
+        "time; 'paper': max step paper_max_step, fixed paper_contact_step near the wall",
+    )
+    rtol: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-8
+    atol: Positive = Field(1e-10, description="absolute tolerance on m, m/s [-]")
+    max_step: Positive = Field(0.01, description="largest free-flight step [s]")
+    contact_steps: Annotated[int, Field(ge=10)] = Field(
+        100, description="steps per Hertz contact time t_c in contact [-]"
+    )
+    paper_max_step: Positive = Field(1e-4, description="free-flight max step in 'paper' mode [s]")
+    paper_contact_step: Positive = Field(1e-7, description="fixed contact step in 'paper' mode [s]")
+    paper_contact_margin: NonNegative = Field(
+        1e-3, description="fine stepping starts at h > (D-d)/2 - eps d in 'paper' mode: eps [-]"
+    )
+    max_steps: Annotated[int, Field(ge=1)] = Field(50_000_000, description="step budget [-]")
+    max_overlap: Annotated[float, Field(gt=0, lt=1)] = Field(
+        0.05, description="overlap beyond this fraction of d stops the case (wall_penetration) [-]"
+    )
+
+
+class Run(_Section):
+    """Length of the run, output sampling and the metric window."""
+
+    periods: Annotated[float, Field(gt=0, allow_inf_nan=False)] = Field(
+        40.0, description="simulated time in riser periods [-]"
+    )
+    averaging_periods: Annotated[int, Field(ge=1)] = Field(
+        20, description="metrics over this many final periods [-]"
+    )
+    samples_per_period: Annotated[int, Field(ge=16)] = 500
+    settle_tolerance: Positive = Field(
+        2e-3,
+        description="periodic-state check: largest allowed drift of the per-period metrics "
+        "(normalised by D or U) across the averaging window [-]",
+    )
+
+
+class Case(_Section):
+    """One complete simulation case."""
+
+    fluid: Fluid = Field(default_factory=Fluid)
+    riser: Riser = Field(default_factory=Riser)
+    particle: Particle = Field(default_factory=Particle)
+    release: Release = Field(default_factory=Release)
+    contact: Contact = Field(default_factory=Contact)
+    forces: Forces = Field(default_factory=Forces)
+    solver: Solver = Field(default_factory=Solver)
+    run: Run = Field(default_factory=Run)
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "Case":
+        d, D = self.particle.diameter, self.riser.diameter
+        if d >= D:
+            raise ValueError(
+                f"particle.diameter = {d:g} m must be smaller than riser.diameter = {D:g} m (d < D)"
+            )
+        r = math.hypot(self.release.x, self.release.y)
+        if r > (D - d) / 2:
+            raise ValueError(
+                f"release offset |(x, y)| = {r:g} m must be at most (D - d)/2 = {(D - d) / 2:g} m"
+            )
+        if self.run.averaging_periods > self.run.periods:
+            raise ValueError(
+                f"run.averaging_periods = {self.run.averaging_periods} must not exceed "
+                f"run.periods = {self.run.periods:g}"
+            )
+        return self
+
+    # dimensionless groups of the paper
+    @property
+    def beta(self) -> float:
+        """Density ratio rho_p / rho_f."""
+        return self.particle.density / self.fluid.density
+
+    @property
+    def lam(self) -> float:
+        """Diameter ratio d / D."""
+        return self.particle.diameter / self.riser.diameter
+
+    @property
+    def f_star(self) -> float:
+        """Reduced frequency f D / U."""
+        return self.riser.motion.frequency * self.riser.diameter / self.riser.axial_velocity
+
+    @property
+    def a_star(self) -> float:
+        """Reduced amplitude A_m / D."""
+        return self.riser.motion.amplitude / self.riser.diameter
+
+    @property
+    def period(self) -> float:
+        return 1.0 / self.riser.motion.frequency
+
+
+# ---------------------------------------------------------------------------------------------
+# errors, TOML and --set
+
+
+def _all_keys(model: type[BaseModel], prefix: str = "") -> list[str]:
+    keys = []
+    for name, field in model.model_fields.items():
+        ann = field.annotation
+        if isinstance(ann, type) and issubclass(ann, BaseModel):
+            keys.extend(_all_keys(ann, prefix + name + "."))
+        else:
+            keys.append(prefix + name)
+    return keys
+
+
+def config_keys() -> list[str]:
+    """Every settable dotted key, e.g. ``riser.motion.frequency``."""
+    return _all_keys(Case)
+
+
+def _format_error(exc: ValidationError) -> str:
+    lines = []
+    for err in exc.errors():
+        key = ".".join(str(p) for p in err["loc"])
+        if err["type"] == "extra_forbidden":
+            close = difflib.get_close_matches(key, config_keys(), n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            lines.append(f"unknown key '{key}'{hint}")
+        elif not key:
+            lines.append(err["msg"].removeprefix("Value error, "))
+        else:
+            lines.append(f"{key} = {err['input']!r}: {err['msg']}")
+    return "invalid configuration: " + "; ".join(lines)
+
+
+def make_case(data: dict[str, Any] | None = None) -> Case:
+    """Validate a nested dict into a :class:`Case`, raising :class:`ConfigError` on bad input."""
+    try:
+        return Case.model_validate(data or {})
+    except ValidationError as exc:
+        raise ConfigError(_format_error(exc)) from None
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: a TOML literal (number, bool, string, array) or else a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(data: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    """Set dotted keys in a nested dict (copying it); a key must exist in the schema."""
+    known = set(config_keys())
+    out = _deepcopy(data)
+    for key, value in overrides.items():
+        if key not in known:
+            close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ConfigError(f"unknown key '{key}'{hint}")
+        node = out
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out
+
+
+def _deepcopy(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: _deepcopy(v) if isinstance(v, dict) else v for k, v in d.items()}
+
+
+def parse_sets(items: list[str]) -> dict[str, Any]:
+    """``["a.b=1", ...]`` -> ``{"a.b": 1}``; a missing '=' is an error naming the item."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--set '{item}': expected KEY=VALUE, e.g. riser.motion.frequency=1.5")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def load_case(path: str | Path | None = None, overrides: dict[str, Any] | None = None) -> Case:
+    """Read a TOML case file (or the defaults when ``path`` is None) and apply dotted overrides."""
+    data: dict[str, Any] = {}
+    if path is not None:
+        p = Path(path)
+        try:
+            data = tomllib.loads(p.read_text())
+        except FileNotFoundError:
+            raise ConfigError(f"config file '{p}' does not exist") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"config file '{p}' is not valid TOML: {exc}") from None
+    return make_case(apply_overrides(data, overrides or {}))
+
+
+def to_toml(case: Case) -> str:
+    """The full case as TOML (every key, defaults included)."""
+    return tomli_w.dumps(case.model_dump(mode="json"))
+
+
+def from_toml(text: str) -> Case:
+    try:
+        return make_case(tomllib.loads(text))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"not valid TOML: {exc}") from None

@@ -1,0 +1,329 @@
+"""Compiled driver: adaptive Dormand-Prince 5(4) through free flight and wall contacts.
+
+Free flight integrates the contact-free equations; the start of contact (overlap = 0, or
+overlap = -eps d in the paper's mode) is located on the dense output by Illinois root finding, the
+step is cut there, and the contact phase steps at most t_c / N (t_c the Hertz contact time at the
+measured impact speed) or at the paper's fixed step. The contact ends at the located zero of the
+overlap. Nothing here runs in the Python interpreter.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from orelift.core import status
+from orelift.core.dopri import A, C, E, dense
+from orelift.core.params import (
+    N_STATE, N_TERMS, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_MOTION, P_AMP, P_ATOL,
+    P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_EQ, P_FREQ, P_H_CONTACT_FIXED, P_H_FREE,
+    P_MAX_OVERLAP, P_PHASE, P_RADIUS, P_RHO_F, P_RHO_P, P_RTOL, O_ADDED_MASS,
+)
+from orelift.core.rhs import force_terms, overlap
+from orelift.physics.flow import riser_state
+
+# contact event record
+(
+    E_T_START, E_T_END, E_VN_IN, E_VT_IN, E_VN_OUT, E_VT_OUT, E_MAX_OVERLAP, E_T_HERTZ, E_STEPS,
+) = range(9)
+E_Y_START = 9  # 6 entries: position and velocity at contact start
+E_Y_END = 15  # 6 entries at contact end
+N_EVENT_FIELDS = 21
+
+# counters returned alongside the status
+(C_STEPS, C_REJECTED, C_RHS, C_CONTACT_STEPS) = range(4)
+N_COUNTERS = 4
+
+
+@njit(cache=True)
+def _rhs(t, y, p, o, in_contact, terms, out):
+    force_terms(t, y, p, o, in_contact, terms, out)
+
+
+@njit(cache=True)
+def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew):
+    """One DP5(4) step from (t, y) with k[0] = f(t, y) given; fills k[1:7] and ynew, returns the
+    unscaled error estimate in ystage."""
+    n = y.shape[0]
+    for s in range(1, 7):
+        for i in range(n):
+            acc = y[i]
+            for j in range(s):
+                acc += h * A[s, j] * k[j, i]
+            ystage[i] = acc
+        if s == 6:
+            for i in range(n):
+                ynew[i] = ystage[i]
+        _rhs(t + C[s] * h, ystage, p, o, in_contact, terms, k[s])
+    for i in range(n):
+        acc = 0.0
+        for s in range(7):
+            acc += E[s] * k[s, i]
+        ystage[i] = h * acc
+
+
+@njit(cache=True)
+def _error_norm(err, y, ynew, rtol, atol):
+    acc = 0.0
+    n = y.shape[0]
+    for i in range(n):
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        acc += (err[i] / sc) ** 2
+    return math.sqrt(acc / n)
+
+
+@njit(cache=True)
+def _gap(t, y, p, o, offset):
+    return overlap(t, y, p, o) + offset
+
+
+@njit(cache=True)
+def _locate(t, h, y, k, p, o, offset, a, b, ga, gb, buf):
+    """Root of overlap + offset on the dense output between theta = a and b (Illinois method);
+    returns the bracket (a, b) shrunk to |b - a| < 1e-13."""
+    side = 0
+    for _ in range(200):
+        if b - a < 1e-13:
+            break
+        m = (a * gb - b * ga) / (gb - ga)
+        if not (a < m < b):
+            m = 0.5 * (a + b)
+        dense(y, k, h, m, buf)
+        gm = _gap(t + m * h, buf, p, o, offset)
+        if gm == 0.0:
+            return m, m
+        if (gm < 0.0) == (ga < 0.0):
+            a, ga = m, gm
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            b, gb = m, gm
+            if side == 1:
+                ga *= 0.5
+            side = 1
+    return a, b
+
+
+@njit(cache=True)
+def _first_crossing(t, h, y, k, ynew, p, o, offset, upward, buf):
+    """Smallest theta in (0, 1] where overlap + offset changes sign in the given direction, checked
+    at both ends and at three interior points of the dense output (so that a brief contact inside a
+    long step is not jumped over); -1 when none."""
+    g0 = _gap(t, y, p, o, offset)
+    for q in range(1, 5):
+        theta = 0.25 * q
+        if q == 4:
+            g1 = _gap(t + h, ynew, p, o, offset)
+        else:
+            dense(y, k, h, theta, buf)
+            g1 = _gap(t + theta * h, buf, p, o, offset)
+        crossed = (g0 < 0.0 <= g1) if upward else (g0 > 0.0 >= g1)
+        if crossed:
+            a, b = _locate(t, h, y, k, p, o, offset, theta - 0.25, theta, g0, g1, buf)
+            return b if not upward else a, True
+        g0 = g1
+    return -1.0, False
+
+
+@njit(cache=True)
+def _normal_tangential(t, y, p, o):
+    """Normal and tangential speed of the particle relative to the wall at the nearest wall point;
+    normal > 0 away from the axis (towards the wall)."""
+    xc, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    dx = y[0] - xc
+    dy = y[1]
+    r = math.hypot(dx, dy)
+    ux = y[3] - vcx
+    uy = y[4]
+    uz = y[5]
+    if r == 0.0:
+        return 0.0, math.sqrt(ux * ux + uy * uy + uz * uz)
+    vn = (ux * dx + uy * dy) / r
+    tx = ux - vn * dx / r
+    ty = uy - vn * dy / r
+    return vn, math.sqrt(tx * tx + ty * ty + uz * uz)
+
+
+@njit(cache=True)
+def hertz_step(p, o, speed):
+    """Contact step t_c / N from the Hertz contact time at normal impact speed ``speed``."""
+    vol = math.pi * p[P_DP] ** 3 / 6.0
+    mass = (p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)) * vol
+    r_eq = 0.5 * p[P_DP]
+    v = max(speed, 1e-9)
+    tc = 2.868 * (mass * mass / (r_eq * p[P_E_EQ] ** 2 * v)) ** 0.2
+    return tc, tc / p[P_CONTACT_STEPS]
+
+
+@njit(cache=True)
+def integrate(y0, t_end, p, o, t_out, samples, events, counters):
+    """Integrate from t = 0 to t_end; dense-output samples at ``t_out`` into ``samples``, contact
+    records into ``events``. Returns (status code, number of events, final time)."""
+    n = N_STATE
+    y = y0.copy()
+    ynew = np.empty(n)
+    ystage = np.empty(n)
+    buf = np.empty(n)
+    k = np.empty((7, n))
+    terms = np.zeros((N_TERMS, 3))
+    rtol, atol = p[P_RTOL], p[P_ATOL]
+    h_free = p[P_H_FREE]
+    margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself
+    fixed = o[O_FIXED_CONTACT_STEP] == 1
+    contact_on = o[O_CONTACT] == 1
+    max_steps = o[O_MAX_STEPS]
+    period = 1.0 / p[P_FREQ]
+    for c in range(counters.shape[0]):
+        counters[c] = 0
+
+    t = 0.0
+    h = min(h_free, 1e-3 * period)
+    h_contact = h_free
+    in_phase = False  # fine stepping near / in contact
+    touching = False  # overlap > 0 (an open event record)
+    n_ev = 0
+    i_out = 0
+    code = status.OK
+    _rhs(t, y, p, o, in_phase, terms, k[0])
+    counters[C_RHS] += 1
+    while i_out < t_out.shape[0] and t_out[i_out] <= t:
+        samples[i_out, :] = y
+        i_out += 1
+
+    while t < t_end:
+        if counters[C_STEPS] >= max_steps:
+            code = status.MAX_STEPS
+            break
+        step_fixed = fixed and in_phase
+        if step_fixed:
+            h = p[P_H_CONTACT_FIXED]
+        elif in_phase:
+            h = min(h, h_contact)
+        else:
+            h = min(h, h_free)
+        h = min(h, t_end - t)
+        _dopri_step(t, y, h, k, p, o, in_phase, terms, ystage, ynew)
+        counters[C_RHS] += 6
+        err = _error_norm(ystage, y, ynew, rtol, atol)
+        if not step_fixed and not err <= 1.0:
+            if not math.isfinite(err):
+                h *= 0.1
+            else:
+                h *= max(0.2, 0.9 * err ** -0.2)
+            counters[C_REJECTED] += 1
+            if h < 1e-14 * max(1.0, t):
+                code = status.STEP_SIZE_UNDERFLOW
+                break
+            continue
+        finite = True
+        for i in range(n):
+            if not math.isfinite(ynew[i]):
+                finite = False
+        if not finite:
+            code = status.NON_FINITE
+            break
+
+        # events on the dense output of this step
+        theta_cut = 1.0
+        enter = False
+        leave = False
+        start_at = -1.0
+        end_at = -1.0
+        if contact_on and not in_phase:
+            th, hit = _first_crossing(t, h, y, k, ynew, p, o, margin, True, buf)
+            if hit:
+                theta_cut = th
+                enter = True
+                if margin == 0.0:
+                    start_at = th
+        elif in_phase:
+            if touching:
+                th, hit = _first_crossing(t, h, y, k, ynew, p, o, 0.0, False, buf)
+                if hit:
+                    end_at = th
+                    if margin == 0.0:
+                        theta_cut = th
+                        leave = True
+            else:
+                th, hit = _first_crossing(t, h, y, k, ynew, p, o, 0.0, True, buf)
+                if hit:
+                    start_at = th
+            if margin > 0.0 and not leave:
+                th, hit = _first_crossing(t, h, y, k, ynew, p, o, margin, False, buf)
+                if hit and (end_at >= 0.0 or not touching) and th >= max(end_at, start_at):
+                    theta_cut = th
+                    leave = True
+
+        # contact records
+        if start_at >= 0.0 and n_ev < events.shape[0]:
+            dense(y, k, h, start_at, buf)
+            ts = t + start_at * h
+            vn, vt = _normal_tangential(ts, buf, p, o)
+            tc, h_contact = hertz_step(p, o, vn)
+            ev = events[n_ev]
+            ev[:] = np.nan
+            ev[E_T_START] = ts
+            ev[E_VN_IN] = vn
+            ev[E_VT_IN] = vt
+            ev[E_T_HERTZ] = tc
+            ev[E_MAX_OVERLAP] = 0.0
+            ev[E_STEPS] = 0.0
+            ev[E_Y_START:E_Y_START + 6] = buf[:6]
+            touching = True
+            n_ev += 1
+        elif start_at >= 0.0:
+            code = status.EVENT_OVERFLOW
+            break
+        # samples inside the accepted (possibly cut) step, then the state at its end
+        t_new = t + theta_cut * h
+        while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
+            dense(y, k, h, (t_out[i_out] - t) / h, buf)
+            samples[i_out, :] = buf
+            i_out += 1
+        if theta_cut < 1.0:
+            dense(y, k, h, theta_cut, ynew)
+
+        if touching and in_phase:
+            ev = events[n_ev - 1]
+            ev[E_STEPS] += 1.0
+            d_new = overlap(t_new, ynew, p, o)
+            ev[E_MAX_OVERLAP] = max(ev[E_MAX_OVERLAP], d_new)
+            if d_new > p[P_MAX_OVERLAP]:
+                code = status.WALL_PENETRATION
+                t = t_new
+                y[:] = ynew
+                break
+        if end_at >= 0.0 and touching:
+            dense(y, k, h, end_at, buf)
+            te = t + end_at * h
+            vn, vt = _normal_tangential(te, buf, p, o)
+            ev = events[n_ev - 1]
+            ev[E_T_END] = te
+            ev[E_VN_OUT] = -vn
+            ev[E_VT_OUT] = vt
+            ev[E_Y_END:E_Y_END + 6] = buf[:6]
+            touching = False
+
+        counters[C_STEPS] += 1
+        if in_phase:
+            counters[C_CONTACT_STEPS] += 1
+        y[:] = ynew
+        t = t_new
+        if enter or leave:
+            in_phase = enter
+            y[6:9] = 0.0  # tangential displacement is reset at contact start and end
+            if enter and margin > 0.0:
+                h = p[P_H_CONTACT_FIXED]
+            elif enter:
+                h = h_contact
+            _rhs(t, y, p, o, in_phase, terms, k[0])
+            counters[C_RHS] += 1
+        else:
+            for i in range(n):
+                k[0, i] = k[6, i]
+            if not step_fixed:
+                fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.2))
+                h *= fac
+
+    return code, n_ev, t

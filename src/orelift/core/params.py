@@ -1,0 +1,152 @@
+"""Packing a :class:`~orelift.config.Case` into the flat arrays the compiled core reads.
+
+The kernel takes one float64 vector ``p`` (indices ``P_*``) and one int64 vector ``o`` of option
+codes (indices ``O_*``), so that a batch of cases is a 2-D array and nothing in the loop touches
+Python objects.
+"""
+
+import math
+
+import numpy as np
+
+from orelift.config import Case
+from orelift.physics import contact as hertz
+from orelift.physics.drag import DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES
+from orelift.physics.flow import MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW
+
+GRAVITY = 9.81
+
+# float parameters
+(
+    P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
+    P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
+    P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
+) = range(26)
+N_PARAMS = 26
+
+# integer options
+(
+    O_DRAG_LAW, O_PROFILE, O_MOTION, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
+    O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS,
+) = range(13)
+N_OPTIONS = 13
+
+# force terms reported in the time series
+TERMS = ("drag", "lift", "pressure_gradient", "added_mass", "gravity_buoyancy", "contact")
+T_DRAG, T_LIFT, T_PRESSURE, T_ADDED_MASS, T_GRAVITY, T_CONTACT = range(6)
+N_TERMS = len(TERMS)
+
+# state vector: position (3), velocity (3), accumulated tangential contact displacement (3)
+N_STATE = 9
+
+_DRAG_CODES = {"paper": DRAG_PAPER, "clift_gauvin": DRAG_CLIFT_GAUVIN, "stokes": DRAG_STOKES}
+_PROFILE_CODES = {"power_law": PROFILE_POWER_LAW, "poiseuille": PROFILE_POISEUILLE}
+_MOTION_CODES = {"harmonic": MOTION_HARMONIC}
+
+
+def particle_mass(case: Case) -> float:
+    return case.particle.density * math.pi * case.particle.diameter ** 3 / 6.0
+
+
+def effective_mass(case: Case) -> float:
+    """(rho_p + rho_f/2) V when added mass acts (eq. 2), else m_p."""
+    v = math.pi * case.particle.diameter ** 3 / 6.0
+    half = 0.5 * case.fluid.density if case.forces.added_mass else 0.0
+    return (case.particle.density + half) * v
+
+
+def contact_constants(case: Case) -> dict[str, float]:
+    """Equivalent properties (22)-(25) and the spring and dashpot constants of (17)-(19)."""
+    pt, rs = case.particle, case.riser
+    r_eq = pt.diameter / 2.0  # wall of infinite radius (24)
+    e_eq = hertz.equivalent_modulus(pt.youngs_modulus, pt.poisson_ratio, rs.youngs_modulus, rs.poisson_ratio)
+    g_eq = hertz.equivalent_shear_modulus(
+        pt.youngs_modulus, pt.poisson_ratio, rs.youngs_modulus, rs.poisson_ratio
+    )
+    clipped = case.contact.normal_force == "clipped"
+    mass = particle_mass(case) if case.contact.damping_mass == "particle" else effective_mass(case)
+    return {
+        "r_eq": r_eq,
+        "e_eq": e_eq,
+        "g_eq": g_eq,
+        "kn": hertz.hertz_stiffness(e_eq, r_eq),
+        "kt0": 8.0 * g_eq * math.sqrt(r_eq),
+        "cn": hertz.damping_from_restitution(case.contact.restitution, clipped),
+        "ct": hertz.damping_from_restitution(case.contact.tangential_restitution, clipped),
+        "damping_mass": mass,
+    }
+
+
+def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
+    """(p, o) for the compiled kernel."""
+    if case.forces.history:
+        raise NotImplementedError(
+            "forces.history = true: the Basset history force is not implemented yet (issue #3)"
+        )
+    c = contact_constants(case)
+    fl, rs, pt, sv = case.fluid, case.riser, case.particle, case.solver
+    paper = sv.mode == "paper"
+    p = np.zeros(N_PARAMS)
+    p[P_RHO_F] = fl.density
+    p[P_MU_F] = fl.viscosity
+    p[P_RADIUS] = rs.diameter / 2.0
+    p[P_U] = rs.axial_velocity
+    p[P_N] = rs.profile_exponent
+    p[P_EPS] = rs.axis_smoothing
+    p[P_AMP] = rs.motion.amplitude
+    p[P_FREQ] = rs.motion.frequency
+    p[P_PHASE] = rs.motion.phase
+    p[P_DP] = pt.diameter
+    p[P_RHO_P] = pt.density
+    p[P_KN] = c["kn"]
+    p[P_KT0] = c["kt0"]
+    p[P_CN] = c["cn"]
+    p[P_CT] = c["ct"]
+    p[P_M_DAMP] = c["damping_mass"]
+    p[P_MU_C] = case.contact.friction
+    p[P_G] = GRAVITY if case.forces.gravity else 0.0
+    p[P_E_EQ] = c["e_eq"]
+    p[P_RTOL] = sv.rtol
+    p[P_ATOL] = sv.atol
+    p[P_H_FREE] = sv.paper_max_step if paper else sv.max_step
+    p[P_CONTACT_STEPS] = sv.contact_steps
+    p[P_H_CONTACT_FIXED] = sv.paper_contact_step
+    p[P_CONTACT_MARGIN] = sv.paper_contact_margin * pt.diameter if paper else 0.0
+    p[P_MAX_OVERLAP] = sv.max_overlap * pt.diameter
+
+    o = np.zeros(N_OPTIONS, dtype=np.int64)
+    o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]
+    o[O_PROFILE] = _PROFILE_CODES[rs.profile]
+    o[O_MOTION] = _MOTION_CODES[rs.motion.kind]
+    o[O_DRAG] = case.forces.drag
+    o[O_LIFT] = case.forces.lift
+    o[O_ADDED_MASS] = case.forces.added_mass
+    o[O_AM_PATH] = case.forces.added_mass_derivative == "path"
+    o[O_PRESSURE] = case.forces.pressure_gradient
+    o[O_GRAVITY] = case.forces.gravity
+    o[O_CONTACT] = case.contact.enabled
+    o[O_CLIPPED] = case.contact.normal_force == "clipped"
+    o[O_FIXED_CONTACT_STEP] = paper
+    o[O_MAX_STEPS] = sv.max_steps
+    return p, o
+
+
+def initial_state(case: Case) -> np.ndarray:
+    """Release at rest relative to the local fluid at the configured offset from the axis."""
+    from orelift.physics.flow import axial_profile, riser_state
+
+    rs = case.riser
+    xc, vc, _ = riser_state(
+        _MOTION_CODES[rs.motion.kind], rs.motion.amplitude, rs.motion.frequency, rs.motion.phase, 0.0
+    )
+    r = math.hypot(case.release.x, case.release.y)
+    uz, _, _ = axial_profile(
+        _PROFILE_CODES[rs.profile], rs.axial_velocity, rs.diameter / 2, rs.profile_exponent,
+        rs.axis_smoothing, r,
+    )
+    y0 = np.zeros(N_STATE)
+    y0[0] = xc + case.release.x
+    y0[1] = case.release.y
+    y0[3] = vc
+    y0[5] = uz
+    return y0

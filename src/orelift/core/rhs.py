@@ -1,0 +1,127 @@
+"""Right-hand side of the equation of motion (1)/(2): the undisturbed flow at the particle centre,
+every force term, and the wall contact, assembled from the physics modules.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from orelift.core.params import (
+    O_ADDED_MASS, O_AM_PATH, O_CLIPPED, O_CONTACT, O_DRAG, O_DRAG_LAW, O_GRAVITY, O_LIFT, O_MOTION,
+    O_PRESSURE, O_PROFILE, P_AMP, P_CN, P_CT, P_DP, P_EPS, P_FREQ, P_G, P_KN, P_KT0, P_M_DAMP,
+    P_MU_C, P_MU_F, P_N, P_PHASE, P_RADIUS, P_RHO_F, P_RHO_P, P_U, T_ADDED_MASS, T_CONTACT,
+    T_DRAG, T_GRAVITY, T_LIFT, T_PRESSURE,
+)
+from orelift.physics.contact import contact_force
+from orelift.physics.drag import drag_factor
+from orelift.physics.flow import axial_profile, riser_state
+from orelift.physics.lift import saffman_mei_coefficient
+
+
+@njit(cache=True)
+def overlap(t, y, p, o):
+    """Overlap (20) with the riser wall: distance from the axis minus (R - R_p); > 0 in contact."""
+    xc, _, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    return math.hypot(y[0] - xc, y[1]) - (p[P_RADIUS] - 0.5 * p[P_DP])
+
+
+@njit(cache=True)
+def force_terms(t, y, p, o, in_contact, terms, dydt):
+    """Fill ``terms`` (one row per term of :data:`~orelift.core.params.TERMS`, in N) and the state
+    derivative ``dydt``.
+
+    The added-mass term's dv/dt is moved to the left (effective mass (rho_p + rho_f/2) V, eq. 2);
+    its reported value is the full F_AM = -(rho_f V/2)(dv/dt - Du/Dt) at the resulting dv/dt.
+    The contact force acts only while ``in_contact`` and the overlap is positive.
+    """
+    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
+    vol = math.pi * dp ** 3 / 6.0
+    m_p = p[P_RHO_P] * vol
+    lam = dp / (2.0 * p[P_RADIUS])
+
+    xc, vcx, acx = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    dx = y[0] - xc
+    dy = y[1]
+    r = math.hypot(dx, dy)
+    uz, g, lap = axial_profile(o[O_PROFILE], p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], r)
+
+    # slip w = u - v and the fluid derivatives (MODEL.md section 1)
+    wx = vcx - y[3]
+    wy = -y[4]
+    wz = uz - y[5]
+    slip = math.sqrt(wx * wx + wy * wy + wz * wz)
+    curlx = g * dy  # curl u = (du_z/dy, -du_z/dx, 0), du_z/dx = g dx
+    curly = -g * dx
+    re_p = rho * dp * slip / mu
+    re_s = rho * dp * dp * abs(g) * r / mu
+
+    terms[:, :] = 0.0
+    if o[O_DRAG]:
+        c = 3.0 * math.pi * mu * dp * drag_factor(o[O_DRAG_LAW], re_p, lam)
+        terms[T_DRAG, 0] = c * wx
+        terms[T_DRAG, 1] = c * wy
+        terms[T_DRAG, 2] = c * wz
+    if o[O_LIFT]:
+        c = math.pi * dp ** 3 / 8.0 * rho * saffman_mei_coefficient(re_p, re_s)
+        terms[T_LIFT, 0] = c * (wy * 0.0 - wz * curly)
+        terms[T_LIFT, 1] = c * (wz * curlx - wx * 0.0)
+        terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)
+    if o[O_PRESSURE]:
+        terms[T_PRESSURE, 0] = rho * vol * acx
+        terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
+    if o[O_GRAVITY]:
+        terms[T_GRAVITY, 2] = -(p[P_RHO_P] - rho) * vol * p[P_G]
+
+    dydt[6] = 0.0
+    dydt[7] = 0.0
+    dydt[8] = 0.0
+    if o[O_CONTACT] and in_contact:
+        delta = r - (p[P_RADIUS] - 0.5 * dp)
+        if delta > 0.0:
+            n = np.empty(3)
+            upw = np.empty(3)
+            f = np.empty(3)
+            n[0] = -dx / r
+            n[1] = -dy / r
+            n[2] = 0.0
+            upw[0] = y[3] - vcx
+            upw[1] = y[4]
+            upw[2] = y[5]
+            contact_force(delta, n, upw, y[6:9], p[P_KN], p[P_KT0], p[P_CN], p[P_CT],
+                          p[P_M_DAMP], p[P_MU_C], o[O_CLIPPED], f, dydt[6:9])
+            terms[T_CONTACT, 0] = f[0]
+            terms[T_CONTACT, 1] = f[1]
+            terms[T_CONTACT, 2] = f[2]
+
+    # fluid acceleration in the added-mass term: Du/Dt = dU_c/dt, or along the path (+ (v-U_c).grad u_z)
+    m_eff = m_p
+    am = 0.0
+    az_fluid = 0.0
+    if o[O_ADDED_MASS]:
+        m_eff = m_p + 0.5 * rho * vol
+        am = 0.5 * rho * vol
+        if o[O_AM_PATH]:
+            az_fluid = g * ((y[3] - vcx) * dx + y[4] * dy)
+    dydt[0] = y[3]
+    dydt[1] = y[4]
+    dydt[2] = y[5]
+    for i in range(3):
+        total = 0.0
+        for k in range(terms.shape[0]):
+            total += terms[k, i]
+        a_fluid = acx if i == 0 else (az_fluid if i == 2 else 0.0)
+        a = (total + am * a_fluid) / m_eff
+        dydt[3 + i] = a
+        terms[T_ADDED_MASS, i] = -am * (a - a_fluid)
+
+
+@njit(cache=True)
+def force_history(ts, states, in_contact, p, o):
+    """Every force term (n, N_TERMS, 3) [N] at the sampled states, for output."""
+    n = ts.shape[0]
+    out = np.zeros((n, T_CONTACT + 1, 3))
+    dydt = np.empty(states.shape[1])
+    for i in range(n):
+        force_terms(ts[i], states[i], p, o, in_contact[i], out[i], dydt)
+    return out

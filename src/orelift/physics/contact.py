@@ -1,0 +1,137 @@
+"""Hertzian spring-dashpot wall contact with Mindlin tangential spring and Coulomb limit.
+
+Paper eqs (12)-(25) with the decisions of MODEL.md section 3: damping from the restitution
+coefficient (closed form when attraction is kept, calibrated when the normal force is clipped at
+zero), and a tangential displacement accumulated over the contact as part of the ODE state.
+"""
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from numba import njit
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+
+def equivalent_modulus(e1, nu1, e2, nu2):
+    """E_eq of eq. (22)."""
+    return 1.0 / ((1.0 - nu1 ** 2) / e1 + (1.0 - nu2 ** 2) / e2)
+
+
+def equivalent_shear_modulus(e1, nu1, e2, nu2):
+    """G_eq of eq. (23) (Mindlin)."""
+    return 1.0 / (2.0 * (2.0 + nu1 - nu1 ** 2) / e1 + 2.0 * (2.0 + nu2 - nu2 ** 2) / e2)
+
+
+def hertz_stiffness(e_eq, r_eq):
+    """k_n = (4/3) E_eq sqrt(R_eq), eq. (17)."""
+    return 4.0 / 3.0 * e_eq * math.sqrt(r_eq)
+
+
+def hertz_contact_time(mass, r_eq, e_eq, speed):
+    """Elastic Hertz contact duration t_c = 2.868 (m^2/(R E*^2 v))^(1/5) (Johnson 1985)."""
+    return 2.868 * (mass ** 2 / (r_eq * e_eq ** 2 * speed)) ** 0.2
+
+
+def hertz_max_overlap(mass, r_eq, e_eq, speed):
+    """Elastic maximum overlap (15 m v^2/(16 E* sqrt R))^(2/5) (Johnson 1985)."""
+    return (15.0 * mass * speed ** 2 / (16.0 * e_eq * math.sqrt(r_eq))) ** 0.4
+
+
+def closed_form_damping(e):
+    """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model)."""
+    if e >= 1.0:
+        return 0.0
+    le = math.log(e)
+    return math.sqrt(5.0) * abs(le) / math.sqrt(le * le + math.pi ** 2)
+
+
+def rebound_ratio(damping, clipped):
+    """Restitution of one dry normal impact for the dimensionless dashpot constant ``damping``.
+
+    In units delta* = (m v^2/k_n)^(2/5), t* = delta*/v the impact obeys
+    s'' = -(s^(3/2) + C s^(1/4) s'), s(0) = 0, s'(0) = 1, whatever m, k_n and v: the ratio depends
+    on C alone. Clipped: the contact ends when the force first reaches zero (the particle then
+    leaves at constant speed); attractive: when the overlap returns to zero.
+    """
+
+    def force(s, ds):
+        sp = max(s, 0.0)
+        return sp ** 1.5 + damping * sp ** 0.25 * ds
+
+    def rhs(_t, y):
+        f = force(y[0], y[1])
+        return [y[1], -(max(f, 0.0) if clipped else f)]
+
+    def separated(_t, y):
+        return y[0]
+
+    def released(_t, y):
+        return force(y[0], y[1]) if y[1] < 0 else 1.0
+
+    separated.terminal = released.terminal = True
+    separated.direction = released.direction = -1
+    events = [separated, released] if clipped else [separated]
+    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], rtol=1e-12, atol=1e-14, events=events)
+    hits = [ev[0] for ev in sol.y_events if len(ev)]
+    if not hits:
+        return 0.0  # the particle never leaves (over-damped): no rebound
+    return -hits[0][1]
+
+
+@lru_cache(maxsize=256)
+def damping_from_restitution(e, clipped):
+    """Dimensionless dashpot constant C_n of eq. (19) that makes a dry impact rebound with ``e``.
+
+    Attraction kept: the closed form. Force clipped at zero: the closed form over-predicts the
+    rebound (e.g. 0.2 -> 0.325), so C is root-found on :func:`rebound_ratio`.
+    """
+    if e >= 1.0:
+        return 0.0
+    if not clipped:
+        return closed_form_damping(e)
+    lo, hi = 0.0, 1.0
+    while rebound_ratio(hi, True) > e:
+        hi *= 2.0
+        if hi > 1e4:
+            raise ValueError(f"restitution {e} cannot be reached with a clipped dashpot")
+    return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-12, rtol=1e-12)
+
+
+@njit(cache=True)
+def contact_force(delta, n, u_pw, xi, kn, kt0, cn, ct, mass, mu, clipped, force, dxi):
+    """Wall contact force (12)-(14), (17)-(19) into ``force`` and the rate of the tangential
+    displacement into ``dxi``.
+
+    delta: overlap (20) > 0; n: unit normal from the particle centre to the axis (16);
+    u_pw: particle velocity relative to the wall, (15) with omega_p = 0; xi: accumulated tangential
+    displacement; kt0 = 8 G_eq sqrt(R_eq) so that k_t = kt0 sqrt(delta) (18).
+    Returns the normal force magnitude (>= 0 when clipped).
+    """
+    vn = u_pw[0] * n[0] + u_pw[1] * n[1] + u_pw[2] * n[2]
+    root4 = delta ** 0.25
+    fn = kn * delta ** 1.5 - cn * root4 * math.sqrt(kn * mass) * vn
+    if clipped and fn < 0.0:
+        fn = 0.0
+    xin = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2]
+    kt = kt0 * math.sqrt(delta)
+    nt = ct * root4 * math.sqrt(kt0 * mass)
+    ft = np.empty(3)
+    ut = np.empty(3)
+    for i in range(3):
+        ut[i] = u_pw[i] - vn * n[i]
+        ft[i] = -kt * (xi[i] - xin * n[i]) - nt * ut[i]
+    ftmag = math.sqrt(ft[0] ** 2 + ft[1] ** 2 + ft[2] ** 2)
+    limit = mu * abs(fn)
+    sliding = ftmag > limit
+    scale = limit / ftmag if sliding else 1.0
+    ximag = math.sqrt(xi[0] ** 2 + xi[1] ** 2 + xi[2] ** 2)
+    grow = 0.0
+    if sliding and ximag > 0.0:
+        grow = max(0.0, (xi[0] * ut[0] + xi[1] * ut[1] + xi[2] * ut[2]) / ximag)
+    for i in range(3):
+        force[i] = fn * n[i] + scale * ft[i]
+        # sliding: the spring does not stretch further along itself (Coulomb limit)
+        dxi[i] = ut[i] - (grow * xi[i] / ximag if grow > 0.0 else 0.0)
+    return fn

@@ -1,0 +1,140 @@
+"""The result of one run: an xarray Dataset of time series and contact events, metrics, status."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from orelift import __version__
+from orelift.config import Case, to_toml
+from orelift.core import integrator as ig
+from orelift.core.params import TERMS
+from orelift.core.status import EXPLANATIONS
+
+EVENT_COLUMNS = {
+    # name: (event field, units, description)
+    "t_start": (ig.E_T_START, "s", "contact start"),
+    "t_end": (ig.E_T_END, "s", "contact end (NaN while still in contact)"),
+    "impact_normal_speed": (ig.E_VN_IN, "m/s", "normal approach speed relative to the wall"),
+    "impact_tangential_speed": (ig.E_VT_IN, "m/s", "tangential speed relative to the wall at impact"),
+    "rebound_normal_speed": (ig.E_VN_OUT, "m/s", "normal separation speed at contact end"),
+    "rebound_tangential_speed": (ig.E_VT_OUT, "m/s", "tangential speed at contact end"),
+    "max_overlap": (ig.E_MAX_OVERLAP, "m", "largest overlap delta_n (eq. 20) at step ends"),
+    "hertz_time": (ig.E_T_HERTZ, "s", "elastic Hertz contact time at the impact speed"),
+    "steps": (ig.E_STEPS, "1", "integration steps taken in contact"),
+}
+
+
+def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
+    """One row per wall contact, with its phase in the riser period and its duration."""
+    df = pd.DataFrame({name: events[:, col] for name, (col, _, _) in EVENT_COLUMNS.items()})
+    mot = case.riser.motion
+    df["phase"] = np.mod(mot.frequency * df["t_start"] + mot.phase / (2 * math.pi), 1.0)
+    df["duration"] = df["t_end"] - df["t_start"]
+    df["steps"] = df["steps"].astype(int)
+    return df
+
+
+def build_dataset(case, t, states, riser, forces, in_contact, events) -> xr.Dataset:
+    """CF-style Dataset: time series on ``time``, contact events on ``contact``."""
+    comp = ["x", "y", "z"]
+    ds = xr.Dataset(
+        {
+            "particle_position": (("time", "component"), states[:, :3], {"units": "m"}),
+            "particle_velocity": (("time", "component"), states[:, 3:6], {"units": "m/s"}),
+            "riser_position": ("time", riser[:, 0], {"units": "m", "long_name": "axis x_c"}),
+            "riser_velocity": ("time", riser[:, 1], {"units": "m/s", "long_name": "axis u_cx"}),
+            "relative_displacement": (
+                "time", states[:, 0] - riser[:, 0], {"units": "m", "long_name": "x_p - x_c"},
+            ),
+            "relative_lateral_velocity": (
+                "time", states[:, 3] - riser[:, 1], {"units": "m/s", "long_name": "v_px - u_cx"},
+            ),
+            "force": (("time", "term", "component"), forces, {"units": "N"}),
+            "in_contact": ("time", in_contact.astype(np.int8), {"long_name": "wall contact flag"}),
+        },
+        coords={
+            "time": ("time", t, {"units": "s", "standard_name": "time"}),
+            "component": comp,
+            "term": list(TERMS),
+        },
+    )
+    table = events_table(case, events)
+    for name, (_, units, desc) in EVENT_COLUMNS.items():
+        ds[f"contact_{name}"] = ("contact", table[name].to_numpy(), {"units": units, "long_name": desc})
+    ds["contact_phase"] = ("contact", table["phase"].to_numpy(), {"units": "1", "long_name": "phase in the riser period"})
+    ds.attrs.update(
+        {
+            "title": "orelift single-particle riser simulation",
+            "orelift_version": __version__,
+            "config_toml": to_toml(case),
+            "Conventions": "CF-1.10",
+        }
+    )
+    return ds
+
+
+@dataclass
+class Result:
+    """Everything one run produced. ``status`` is a name from :mod:`orelift.core.status`."""
+
+    case: Case
+    status: str
+    t_final: float
+    dataset: xr.Dataset
+    events: pd.DataFrame
+    metrics: dict | None
+    settle_drift: float
+    transient_periods: int | None
+    timing: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def explanation(self) -> str:
+        return EXPLANATIONS[self.status]
+
+    def summary(self) -> dict:
+        """JSON-ready summary: status, metrics, config, timing."""
+        return {
+            "status": self.status,
+            "explanation": self.explanation,
+            "metrics": self.metrics,
+            "settle_drift": None if math.isnan(self.settle_drift) else self.settle_drift,
+            "transient_periods": self.transient_periods,
+            "t_final": self.t_final,
+            "config": self.case.model_dump(mode="json"),
+            "timing": self.timing,
+            "orelift_version": __version__,
+        }
+
+    def to_netcdf(self, path: str | Path) -> None:
+        ds = self.dataset.copy()
+        ds.attrs["status"] = self.status
+        if self.metrics:
+            ds.attrs["metrics_json"] = json.dumps(self.metrics)
+        write_atomic(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+def write_atomic(path: Path, writer) -> None:
+    """Write via ``writer(tmp_path)`` to a temporary file in the same folder, then rename into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        writer(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
