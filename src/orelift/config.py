@@ -77,10 +77,14 @@ class Particle(_Section):
 
 
 class Release(_Section):
-    """Initial state: at rest relative to the local fluid, offset (x, y) from the riser axis."""
+    """Initial state: offset (x, y) from the riser axis, velocity relative to the local fluid
+    (zero by default: released at rest relative to the fluid)."""
 
     x: Finite = Field(0.0, description="offset from the axis in x at t = 0 [m]")
     y: Finite = Field(0.0, description="offset from the axis in y at t = 0 [m]")
+    vx: Finite = Field(0.0, description="x velocity relative to the local fluid at t = 0 [m/s]")
+    vy: Finite = Field(0.0, description="y velocity relative to the local fluid at t = 0 [m/s]")
+    vz: Finite = Field(0.0, description="z velocity relative to the local fluid at t = 0 [m/s]")
 
 
 class Contact(_Section):
@@ -240,6 +244,19 @@ def config_keys() -> list[str]:
     return _all_keys(Case)
 
 
+def _description(loc: tuple) -> str:
+    """The schema description (with units) of the field at ``loc``, if there is one."""
+    model: Any = Case
+    field = None
+    for part in loc:
+        fields = getattr(model, "model_fields", {})
+        if part not in fields:
+            return ""
+        field = fields[part]
+        model = field.annotation
+    return field.description or "" if field else ""
+
+
 def _format_error(exc: ValidationError) -> str:
     lines = []
     for err in exc.errors():
@@ -251,7 +268,8 @@ def _format_error(exc: ValidationError) -> str:
         elif not key:
             lines.append(err["msg"].removeprefix("Value error, "))
         else:
-            lines.append(f"{key} = {err['input']!r}: {err['msg']}")
+            desc = _description(err["loc"])
+            lines.append(f"{key} = {err['input']!r}: {err['msg']}" + (f" ({desc})" if desc else ""))
     return "invalid configuration: " + "; ".join(lines)
 
 

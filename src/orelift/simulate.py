@@ -14,6 +14,7 @@ from orelift.core.integrator import (
     E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
 from orelift.core.params import N_STATE, O_MOTION, initial_state, pack
+from orelift.core.reference import integrate_reference
 from orelift.core.rhs import force_history
 from orelift.physics.flow import riser_state
 from orelift.result import Result, build_dataset, events_table
@@ -55,10 +56,11 @@ def in_contact_mask(t, events):
     return mask
 
 
-def simulate(case: Case) -> Result:
+def simulate(case: Case, backend: str = "compiled") -> Result:
     """Run one case and return its time series, contact events, metrics and status.
 
-    A numerical failure (step budget, step-size underflow, NaN, wall penetration) ends the
+    ``backend`` is ``"compiled"`` (the numba core) or ``"scipy"`` (the solve_ivp reference path of
+    :mod:`orelift.core.reference`, for cross-checks and benchmarks). A numerical failure (step budget, step-size underflow, NaN, wall penetration) ends the
     integration early and is reported in ``Result.status``; metrics are then not computed.
     """
     p, o = pack(case)
@@ -70,7 +72,10 @@ def simulate(case: Case) -> Result:
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
 
     w0 = time.perf_counter()
-    code, n_ev, t_final = integrate(y0, t_end, p, o, t_out, samples, events, counters)
+    run = {"compiled": integrate, "scipy": integrate_reference}.get(backend)
+    if run is None:
+        raise ValueError(f"backend = {backend!r}: must be 'compiled' or 'scipy'")
+    code, n_ev, t_final = run(y0, t_end, p, o, t_out, samples, events, counters)
     wall = time.perf_counter() - w0
     events = events[:n_ev]
 
@@ -101,6 +106,7 @@ def simulate(case: Case) -> Result:
             name = status.NAMES[status.NOT_SETTLED]
 
     timing = {
+        "backend": backend,
         "integrate_s": wall,
         "steps": int(counters[0]),
         "rejected_steps": int(counters[1]),

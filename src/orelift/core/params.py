@@ -132,7 +132,7 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
 
 
 def initial_state(case: Case) -> np.ndarray:
-    """Release at rest relative to the local fluid at the configured offset from the axis."""
+    """Release at the configured offset from the axis and velocity relative to the local fluid."""
     from orelift.physics.flow import axial_profile, riser_state
 
     rs = case.riser
@@ -147,6 +147,7 @@ def initial_state(case: Case) -> np.ndarray:
     y0 = np.zeros(N_STATE)
     y0[0] = xc + case.release.x
     y0[1] = case.release.y
-    y0[3] = vc
-    y0[5] = uz
+    y0[3] = vc + case.release.vx
+    y0[4] = case.release.vy
+    y0[5] = uz + case.release.vz
     return y0

@@ -1,0 +1,129 @@
+"""Command line: ``orelift run | config show``.
+
+Bad input ends with one clear message on stderr and exit status 2 (``--debug`` shows the
+traceback); a numerical failure is a status in the output, with exit status 1.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from orelift.config import ConfigError, load_case, parse_sets, to_toml
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help=__doc__, pretty_exceptions_enable=False)
+config_app = typer.Typer(no_args_is_help=True, help="Inspect configurations.")
+app.add_typer(config_app, name="config")
+err = Console(stderr=True, soft_wrap=True)
+
+ConfigArg = Annotated[Optional[Path], typer.Argument(help="case TOML (default: the paper's reference case)")]
+SetOpt = Annotated[list[str], typer.Option("--set", help="override a key: --set riser.motion.frequency=1.5")]
+DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks")]
+
+
+def _fail(message: str, debug: bool, code: int = 2):
+    if debug:
+        raise
+    err.print("[bold red]error:[/]", end=" ")
+    err.print(message, markup=False, highlight=False)
+    raise typer.Exit(code)
+
+
+def _case(config, sets, debug):
+    try:
+        return load_case(config, parse_sets(sets or []))
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+
+
+METRIC_LABELS = {
+    "xr_am_over_D": "x_r,Am / D          relative displacement amplitude (30)",
+    "phase": "phi                 phase lag of v_px behind the riser (31) [period]",
+    "vpxre_am_over_U": "v_pxre,Am / U       relative lateral velocity amplitude (32)",
+    "vpz_ave_over_U": "v_pz,ave / U        mean lifting velocity (33)",
+    "vpz_am_over_U": "v_pz,Am / U         vertical velocity fluctuation (34)",
+    "collisions_per_period": "collisions / period",
+    "collision_phases": "collision phases    [fraction of the riser period]",
+}
+
+
+def _print_table(result, out_dir: Path | None) -> None:
+    console = Console()
+    c = result.case
+    console.print(
+        f"case: f*D/U = {c.f_star:.4g}, A/D = {c.a_star:.4g}, beta = {c.beta:.4g}, "
+        f"lambda = {c.lam:.4g}, {c.run.periods:g} periods; status [bold]{result.status}[/] "
+        f"({result.explanation})"
+    )
+    table = Table(title=f"metrics over the last {c.run.averaging_periods} periods")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    for key, label in METRIC_LABELS.items():
+        v = (result.metrics or {}).get(key)
+        if isinstance(v, list):
+            text = ", ".join(f"{x:.4f}" for x in v) or "-"
+        elif v is None:
+            text = "-"
+        else:
+            text = f"{v:.5g}"
+        table.add_row(label, text)
+    console.print(table)
+    tm = result.timing
+    console.print(
+        f"{tm['steps']} steps ({tm['contact_steps']} near contact), {len(result.events)} contacts, "
+        f"integration {tm['integrate_s']:.3f} s"
+    )
+    if out_dir is not None:
+        console.print(f"results in {out_dir}/: result.nc, summary.json, time_histories.png")
+
+
+@app.command()
+def run(
+    config: ConfigArg = None,
+    set_: SetOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-out"),
+    json_out: Annotated[bool, typer.Option("--json", help="print the summary as one JSON object")] = False,
+    force: Annotated[bool, typer.Option("--force", help="overwrite results already in --out")] = False,
+    debug: DebugOpt = False,
+):
+    """Run one case: metrics table, result.nc, summary.json and a time-history figure in --out."""
+    from orelift.plotting import time_histories
+    from orelift.result import write_atomic
+    from orelift.simulate import simulate
+
+    case = _case(config, set_, debug)
+    target = out / "result.nc"
+    if target.exists() and not force:
+        _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
+    try:
+        result = simulate(case)
+    except NotImplementedError as exc:
+        _fail(str(exc), debug)
+    summary = result.summary()
+    result.to_netcdf(target)
+    write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
+    fig, _ = time_histories(result)
+    write_atomic(out / "time_histories.png", lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    if json_out:
+        keys = ("status", "metrics", "config", "timing")
+        sys.stdout.write(json.dumps({k: summary[k] for k in keys}) + "\n")
+    else:
+        _print_table(result, out)
+    if not result.ok and result.status != "not_settled":
+        raise typer.Exit(1)
+
+
+@config_app.command("show")
+def config_show(config: ConfigArg = None, set_: SetOpt = None, debug: DebugOpt = False):
+    """Print the full configuration (defaults, or CONFIG with --set applied) as TOML."""
+    sys.stdout.write(to_toml(_case(config, set_, debug)))
+
+
+def main():  # pragma: no cover
+    app()

@@ -1,0 +1,122 @@
+"""Reference integration of the same equations with ``scipy.integrate.solve_ivp`` (RK45).
+
+Slow and plain on purpose: free flight runs until the contact-start event, the contact runs with
+``max_step`` = t_c/N (or the paper's fine step) until the contact-end event, and so on. It fills
+the same arrays as :func:`orelift.core.integrator.integrate`, so every later stage is shared.
+Used by the tests to cross-check the compiled core and by the benchmarks as the baseline.
+"""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from orelift.core import integrator as ig
+from orelift.core import status
+from orelift.core.params import (
+    N_TERMS, O_CONTACT, O_FIXED_CONTACT_STEP, P_ATOL, P_CONTACT_MARGIN, P_H_CONTACT_FIXED, P_H_FREE,
+    P_MAX_OVERLAP, P_RTOL,
+)
+from orelift.core.rhs import force_terms, overlap
+
+
+def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters):
+    """Same contract as the compiled ``integrate``: returns (status code, n_events, final time)."""
+    terms = np.zeros((N_TERMS, 3))
+    margin = p[P_CONTACT_MARGIN]
+    fixed = bool(o[O_FIXED_CONTACT_STEP])
+
+    def rhs(in_contact):
+        def f(t, y):
+            dydt = np.empty_like(y)
+            force_terms(t, y, p, o, in_contact, terms, dydt)
+            return dydt
+
+        return f
+
+    def gap(offset, direction):
+        def g(t, y):
+            return overlap(t, y, p, o) + offset
+
+        g.terminal = True
+        g.direction = direction
+        return g
+
+    t, y = 0.0, np.array(y0, dtype=float)
+    in_phase = False
+    n_ev, i_out = 0, 0
+    counters[:] = 0
+    h_contact = p[P_H_FREE]
+    def start_record(ts, ys):
+        nonlocal n_ev, h_contact
+        vn, vt = ig._normal_tangential(ts, ys, p, o)
+        tc, h_contact = ig.hertz_step(p, o, vn)
+        ev = events[n_ev]
+        ev[:] = np.nan
+        ev[[ig.E_T_START, ig.E_VN_IN, ig.E_VT_IN, ig.E_T_HERTZ]] = ts, vn, vt, tc
+        ev[ig.E_MAX_OVERLAP] = ev[ig.E_STEPS] = 0.0
+        ev[ig.E_Y_START:ig.E_Y_START + 6] = ys[:6]
+        n_ev += 1
+
+    def end_record(te, ye):
+        vn, vt = ig._normal_tangential(te, ye, p, o)
+        ev = events[n_ev - 1]
+        ev[[ig.E_T_END, ig.E_VN_OUT, ig.E_VT_OUT]] = te, -vn, vt
+        ev[ig.E_Y_END:ig.E_Y_END + 6] = ye[:6]
+
+    while t < t_end:
+        if not in_phase:
+            evs = [gap(margin, 1.0)] if o[O_CONTACT] else []
+            max_step = p[P_H_FREE]
+        else:
+            # paper mode: watch the start/end of the actual contact and leave at overlap = -margin
+            evs = [gap(0.0, -1.0)] if margin == 0.0 else [gap(0.0, 1.0), gap(0.0, -1.0), gap(margin, -1.0)]
+            if margin > 0.0:
+                evs[0].terminal = evs[1].terminal = False
+            max_step = p[P_H_CONTACT_FIXED] if fixed else h_contact
+        sol = solve_ivp(
+            rhs(in_phase), (t, t_end), y, method="RK45", rtol=p[P_RTOL], atol=p[P_ATOL],
+            max_step=max_step, first_step=min(max_step, t_end - t), events=evs, dense_output=True,
+        )
+        counters[ig.C_RHS] += sol.nfev
+        counters[ig.C_STEPS] += len(sol.t) - 1
+        if in_phase:
+            counters[ig.C_CONTACT_STEPS] += len(sol.t) - 1
+        if sol.status == -1:
+            return status.STEP_SIZE_UNDERFLOW, n_ev, t
+        t_seg = sol.t[-1]
+        while i_out < len(t_out) and t_out[i_out] <= t_seg:
+            samples[i_out] = sol.sol(t_out[i_out])
+            i_out += 1
+
+        if in_phase and margin > 0.0:
+            for ts, ys in zip(sol.t_events[0], sol.y_events[0]):
+                if n_ev >= len(events):
+                    return status.EVENT_OVERFLOW, n_ev, ts
+                start_record(ts, ys)
+                ends = sol.t_events[1][sol.t_events[1] > ts]
+                if len(ends):
+                    end_record(ends[0], sol.sol(ends[0]))
+        if in_phase and n_ev > 0:
+            ev = events[n_ev - 1]
+            d = np.array([overlap(ti, yi, p, o) for ti, yi in zip(sol.t, sol.y.T)])
+            inside = d > 0
+            ev[ig.E_STEPS] += np.count_nonzero(inside)
+            ev[ig.E_MAX_OVERLAP] = max(ev[ig.E_MAX_OVERLAP], d.max(initial=0.0))
+            if d.max(initial=0.0) > p[P_MAX_OVERLAP]:
+                return status.WALL_PENETRATION, n_ev, t_seg
+
+        if sol.status != 1:  # reached t_end
+            return status.OK, n_ev, t_seg
+        if not in_phase:
+            t, y = sol.t_events[0][0], sol.y_events[0][0].copy()
+            if margin == 0.0:
+                if n_ev >= len(events):
+                    return status.EVENT_OVERFLOW, n_ev, t
+                start_record(t, y)
+        elif margin == 0.0:
+            t, y = sol.t_events[0][0], sol.y_events[0][0].copy()
+            end_record(t, y)
+        else:
+            t, y = sol.t_events[2][0], sol.y_events[2][0].copy()
+        y[6:9] = 0.0
+        in_phase = not in_phase
+    return status.OK, n_ev, t
