@@ -185,6 +185,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
     n_ev = 0
     i_out = 0
     code = status.OK
+    rejected = False
     _rhs(t, y, p, o, in_phase, terms, k[0])
     counters[C_RHS] += 1
     while i_out < t_out.shape[0] and t_out[i_out] <= t:
@@ -212,6 +213,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
             else:
                 h *= max(0.2, 0.9 * err ** -0.2)
             counters[C_REJECTED] += 1
+            rejected = True
             if h < 1e-14 * max(1.0, t):
                 code = status.STEP_SIZE_UNDERFLOW
                 break
@@ -324,6 +326,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
                 k[0, i] = k[6, i]
             if not step_fixed:
                 fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.2))
-                h *= fac
+                h *= min(fac, 1.0) if rejected else fac  # no growth right after a rejection
+        rejected = False
 
     return code, n_ev, t

@@ -99,10 +99,16 @@ def damping_from_restitution(e, clipped):
     return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-12, rtol=1e-12)
 
 
+SLIP_BAND = 0.05
+
+
 @njit(cache=True)
 def contact_force(delta, n, u_pw, xi, kn, kt0, cn, ct, mass, mu, clipped, force, dxi):
     """Wall contact force (12)-(14), (17)-(19) into ``force`` and the rate of the tangential
-    displacement into ``dxi``.
+    displacement into ``dxi``: the relative tangential velocity while sticking; while sliding,
+    without its component along the (tangent-plane) spring, so that the spring holds the Coulomb
+    limit (the accumulated-displacement decision of MODEL.md 3, written as an ODE so that the
+    compiled core and the SciPy reference integrate the same equations).
 
     delta: overlap (20) > 0; n: unit normal from the particle centre to the axis (16);
     u_pw: particle velocity relative to the wall, (15) with omega_p = 0; xi: accumulated tangential
@@ -124,14 +130,22 @@ def contact_force(delta, n, u_pw, xi, kn, kt0, cn, ct, mass, mu, clipped, force,
         ft[i] = -kt * (xi[i] - xin * n[i]) - nt * ut[i]
     ftmag = math.sqrt(ft[0] ** 2 + ft[1] ** 2 + ft[2] ** 2)
     limit = mu * abs(fn)
-    sliding = ftmag > limit
-    scale = limit / ftmag if sliding else 1.0
-    ximag = math.sqrt(xi[0] ** 2 + xi[1] ** 2 + xi[2] ** 2)
-    grow = 0.0
-    if sliding and ximag > 0.0:
-        grow = max(0.0, (xi[0] * ut[0] + xi[1] * ut[1] + xi[2] * ut[2]) / ximag)
+    scale = limit / ftmag if ftmag > limit else 1.0
+    # the spring stops stretching along itself as its force nears the Coulomb limit: growth is
+    # switched off smoothly over the last SLIP_BAND of the limit (a sharp switch chatters)
+    xt2 = 0.0
+    along = 0.0
+    for i in range(3):
+        xt = xi[i] - xin * n[i]
+        xt2 += xt * xt
+        along += xt * ut[i]
+    xtmag = math.sqrt(xt2)
+    off = 0.0
+    if xtmag > 0.0 and along > 0.0:
+        q = kt * xtmag / limit if limit > 0.0 else 2.0
+        x = min(max((q - 1.0 + SLIP_BAND) / SLIP_BAND, 0.0), 1.0)
+        off = x * x * (3.0 - 2.0 * x) * along / xt2
     for i in range(3):
         force[i] = fn * n[i] + scale * ft[i]
-        # sliding: the spring does not stretch further along itself (Coulomb limit)
-        dxi[i] = ut[i] - (grow * xi[i] / ximag if grow > 0.0 else 0.0)
+        dxi[i] = ut[i] - off * (xi[i] - xin * n[i])
     return fn
