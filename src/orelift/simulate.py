@@ -1,9 +1,15 @@
-"""``simulate(case) -> Result``: one particle in the vibrating riser, end to end."""
+"""``simulate(case) -> Result`` for one case and ``simulate_many(cases) -> [Result]`` for a batch.
+
+Both run the same compiled kernel (:func:`orelift.core.integrator.integrate`); a batch runs it in
+parallel over cases (:func:`orelift.core.batch.integrate_batch`). A batch can keep only the
+metrics and contact events (``keep="metrics"``): then only the final averaging window is sampled.
+"""
 
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -19,23 +25,51 @@ from orelift.core.rhs import force_history
 from orelift.physics.flow import riser_state
 from orelift.result import Result, build_dataset, events_table
 
+BACKENDS = {"compiled": integrate, "scipy": integrate_reference}
 
-def output_times(case: Case) -> np.ndarray:
-    """Uniform output grid: samples_per_period per riser period, both ends included."""
-    n = int(round(case.run.periods * case.run.samples_per_period))
-    return np.linspace(0.0, case.run.periods * case.period, n + 1)
+
+def output_times(case: Case, window_only: bool = False) -> np.ndarray:
+    """Uniform output grid, samples_per_period per riser period, both ends included; only the final
+    averaging window (and one period before it, for the phase search) when ``window_only``."""
+    n_per = case.run.samples_per_period
+    t_end = case.run.periods * case.period
+    n = int(round(case.run.periods * n_per))
+    t = np.linspace(0.0, t_end, n + 1)
+    if window_only:
+        return t[t >= t_end - (case.run.averaging_periods + 1) * case.period * (1 + 1e-12)]
+    return t
 
 
 def event_capacity(case: Case) -> int:
     return int(50 * case.run.periods) + 100
 
 
+@dataclass
+class Prepared:
+    """A case packed for the kernel, with its output buffers."""
+
+    case: Case
+    p: np.ndarray
+    o: np.ndarray
+    y0: np.ndarray
+    t_out: np.ndarray
+    t_end: float
+
+
+def prepare(case: Case, window_only: bool = False) -> Prepared:
+    p, o = pack(case)
+    return Prepared(case, p, o, initial_state(case), output_times(case, window_only),
+                    case.run.periods * case.period)
+
+
 def merge_contact_states(t, states, events):
-    """Insert the states at every contact start and end into the sampled series (sorted)."""
+    """Insert the states at every contact start and end into the sampled series (sorted), so that
+    the extremes at the velocity jumps of a contact are in the series."""
     extra_t, extra_y = [], []
+    t_min = t[0] if len(t) else 0.0
     for ev in events:
         for col_t, col_y in ((E_T_START, E_Y_START), (E_T_END, E_Y_END)):
-            if np.isfinite(ev[col_t]):
+            if np.isfinite(ev[col_t]) and ev[col_t] >= t_min:
                 y = np.zeros(N_STATE)
                 y[:6] = ev[col_y:col_y + 6]
                 extra_t.append(ev[col_t])
@@ -56,52 +90,28 @@ def in_contact_mask(t, events):
     return mask
 
 
-def simulate(case: Case, backend: str = "compiled") -> Result:
-    """Run one case and return its time series, contact events, metrics and status.
-
-    ``backend`` is ``"compiled"`` (the numba core) or ``"scipy"`` (the solve_ivp reference path of
-    :mod:`orelift.core.reference`, for cross-checks and benchmarks). A numerical failure (step budget, step-size underflow, NaN, wall penetration) ends the
-    integration early and is reported in ``Result.status``; metrics are then not computed.
-    """
-    p, o = pack(case)
-    y0 = initial_state(case)
-    t_out = output_times(case)
-    t_end = float(t_out[-1])
-    samples = np.full((len(t_out), N_STATE), np.nan)
-    events = np.empty((event_capacity(case), N_EVENT_FIELDS))
-    counters = np.zeros(N_COUNTERS, dtype=np.int64)
-
-    w0 = time.perf_counter()
-    run = {"compiled": integrate, "scipy": integrate_reference}.get(backend)
-    if run is None:
-        raise ValueError(f"backend = {backend!r}: must be 'compiled' or 'scipy'")
-    code, n_ev, t_final = run(y0, t_end, p, o, t_out, samples, events, counters)
-    wall = time.perf_counter() - w0
+def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall, backend,
+           keep_series: bool = True) -> Result:
+    """Metrics, periodic-state check, Dataset and Result from the kernel's raw output."""
+    case = prep.case
     events = events[:n_ev]
-
     done = np.isfinite(samples[:, 0])
-    t, states = merge_contact_states(t_out[done], samples[done], events)
+    t, states = merge_contact_states(prep.t_out[done], samples[done], events)
     mot = case.riser.motion
-    riser = np.column_stack(riser_state(o[O_MOTION], mot.amplitude, mot.frequency, mot.phase, t))
-    contact_mask = in_contact_mask(t, events)
-    forces = force_history(t, states, contact_mask, p, o)
+    riser = np.column_stack(riser_state(prep.o[O_MOTION], mot.amplitude, mot.frequency, mot.phase, t))
 
     metrics, drift, transient = None, math.nan, None
     name = status.NAMES[int(code)]
     if code == status.OK:
-        series = Series(
-            t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 1],
-            vx=states[:, 3], vz=states[:, 5],
-        )
-        n_avg = case.run.averaging_periods
+        series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 1],
+                        vx=states[:, 3], vz=states[:, 5])
         metrics, drift = compute_metrics(
-            series, events[:, E_T_START], t_end, case.period, n_avg, mot.phase,
-            case.riser.diameter, case.riser.axial_velocity,
+            series, events[:, E_T_START], prep.t_end, case.period, case.run.averaging_periods,
+            mot.phase, case.riser.diameter, case.riser.axial_velocity,
         )
-        transient = transient_periods(
-            series, case.period, int(math.floor(case.run.periods + 1e-9)), case.riser.diameter,
-            case.run.settle_tolerance,
-        )
+        if keep_series:
+            transient = transient_periods(series, case.period, int(math.floor(case.run.periods + 1e-9)),
+                                          case.riser.diameter, case.run.settle_tolerance)
         if drift > case.run.settle_tolerance:
             name = status.NAMES[status.NOT_SETTLED]
 
@@ -113,15 +123,72 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
         "rhs_evaluations": int(counters[2]),
         "contact_steps": int(counters[3]),
     }
-    ds = build_dataset(case, t, states, riser, forces, contact_mask, events)
-    return Result(
-        case=case,
-        status=name,
-        t_final=float(t_final),
-        dataset=ds,
-        events=events_table(case, events),
-        metrics=metrics,
-        settle_drift=float(drift),
-        transient_periods=transient,
-        timing=timing,
+    ds = None
+    if keep_series:
+        contact_mask = in_contact_mask(t, events)
+        forces = force_history(t, states, contact_mask, prep.p, prep.o)
+        ds = build_dataset(case, t, states, riser, forces, contact_mask, events)
+    return Result(case=case, status=name, t_final=float(t_final), dataset=ds,
+                  events=events_table(case, events), metrics=metrics, settle_drift=float(drift),
+                  transient_periods=transient, timing=timing)
+
+
+def simulate(case: Case, backend: str = "compiled") -> Result:
+    """Run one case and return its time series, contact events, metrics and status.
+
+    ``backend`` is ``"compiled"`` (the numba core) or ``"scipy"`` (the solve_ivp reference path of
+    :mod:`orelift.core.reference`, for cross-checks and benchmarks). A numerical failure (step
+    budget, step-size underflow, NaN, wall penetration) ends the integration early and is reported
+    in ``Result.status``; metrics are then not computed.
+    """
+    run = BACKENDS.get(backend)
+    if run is None:
+        raise ValueError(f"backend = {backend!r}: must be one of {sorted(BACKENDS)}")
+    prep = prepare(case)
+    samples = np.full((len(prep.t_out), N_STATE), np.nan)
+    events = np.empty((event_capacity(case), N_EVENT_FIELDS))
+    counters = np.zeros(N_COUNTERS, dtype=np.int64)
+    w0 = time.perf_counter()
+    code, n_ev, t_final = run(prep.y0, prep.t_end, prep.p, prep.o, prep.t_out, samples, events, counters)
+    wall = time.perf_counter() - w0
+    return finish(prep, code, n_ev, t_final, samples, events, counters, wall, backend)
+
+
+def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
+    """Run many cases in one parallel compiled call (numba threads over cases).
+
+    ``keep="metrics"`` samples only the averaging window and returns results without a Dataset;
+    ``keep="series"`` returns full results as :func:`simulate` does. ``Result.timing["integrate_s"]``
+    is the wall time of the whole batch.
+    """
+    from orelift.core.batch import integrate_batch
+
+    if keep not in ("metrics", "series"):
+        raise ValueError(f"keep = {keep!r}: must be 'metrics' or 'series'")
+    if not cases:
+        return []
+    window_only = keep == "metrics"
+    preps = [prepare(c, window_only) for c in cases]
+    n, n_out = len(preps), max(len(pr.t_out) for pr in preps)
+    cap = max(event_capacity(c) for c in cases)
+    t_out = np.full((n, n_out), np.inf)  # padding is never reached
+    for i, pr in enumerate(preps):
+        t_out[i, : len(pr.t_out)] = pr.t_out
+    samples = np.full((n, n_out, N_STATE), np.nan)
+    events = np.empty((n, cap, N_EVENT_FIELDS))
+    counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
+    codes = np.zeros(n, dtype=np.int64)
+    n_evs = np.zeros(n, dtype=np.int64)
+    t_final = np.zeros(n)
+    w0 = time.perf_counter()
+    integrate_batch(
+        np.array([pr.y0 for pr in preps]), np.array([pr.t_end for pr in preps]),
+        np.array([pr.p for pr in preps]), np.array([pr.o for pr in preps]),
+        t_out, samples, events, counters, codes, n_evs, t_final,
     )
+    wall = time.perf_counter() - w0
+    return [
+        finish(pr, codes[i], n_evs[i], t_final[i], samples[i, : len(pr.t_out)], events[i], counters[i],
+               wall, "compiled-batch", keep_series=not window_only)
+        for i, pr in enumerate(preps)
+    ]

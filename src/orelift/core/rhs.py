@@ -64,8 +64,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
         terms[T_DRAG, 2] = c * wz
     if o[O_LIFT]:
         c = math.pi * dp ** 3 / 8.0 * rho * saffman_mei_coefficient(re_p, re_s)
-        terms[T_LIFT, 0] = c * (wy * 0.0 - wz * curly)
-        terms[T_LIFT, 1] = c * (wz * curlx - wx * 0.0)
+        terms[T_LIFT, 0] = -c * wz * curly  # c (w x curl u), curl u has no z component
+        terms[T_LIFT, 1] = c * wz * curlx
         terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)
     if o[O_PRESSURE]:
         terms[T_PRESSURE, 0] = rho * vol * acx
@@ -79,20 +79,13 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
     if o[O_CONTACT] and in_contact:
         delta = r - (p[P_RADIUS] - 0.5 * dp)
         if delta > 0.0:
-            n = np.empty(3)
-            upw = np.empty(3)
-            f = np.empty(3)
-            n[0] = -dx / r
-            n[1] = -dy / r
-            n[2] = 0.0
-            upw[0] = y[3] - vcx
-            upw[1] = y[4]
-            upw[2] = y[5]
-            contact_force(delta, n, upw, y[6:9], p[P_KN], p[P_KT0], p[P_CN], p[P_CT],
-                          p[P_M_DAMP], p[P_MU_C], o[O_CLIPPED], f, dydt[6:9])
-            terms[T_CONTACT, 0] = f[0]
-            terms[T_CONTACT, 1] = f[1]
-            terms[T_CONTACT, 2] = f[2]
+            fx, fy, fz, dydt[6], dydt[7], dydt[8], _ = contact_force(
+                delta, -dx / r, -dy / r, 0.0, y[3] - vcx, y[4], y[5], y[6], y[7], y[8],
+                p[P_KN], p[P_KT0], p[P_CN], p[P_CT], p[P_M_DAMP], p[P_MU_C], o[O_CLIPPED],
+            )
+            terms[T_CONTACT, 0] = fx
+            terms[T_CONTACT, 1] = fy
+            terms[T_CONTACT, 2] = fz
 
     # fluid acceleration in the added-mass term: Du/Dt = dU_c/dt, or along the path (+ (v-U_c).grad u_z)
     m_eff = m_p

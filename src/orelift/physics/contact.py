@@ -8,7 +8,6 @@ zero), and a tangential displacement accumulated over the contact as part of the
 import math
 from functools import lru_cache
 
-import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
@@ -73,7 +72,7 @@ def rebound_ratio(damping, clipped):
     separated.terminal = released.terminal = True
     separated.direction = released.direction = -1
     events = [separated, released] if clipped else [separated]
-    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], rtol=1e-12, atol=1e-14, events=events)
+    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", rtol=1e-12, atol=1e-14, events=events)
     hits = [ev[0] for ev in sol.y_events if len(ev)]
     if not hits:
         return 0.0  # the particle never leaves (over-damped): no rebound
@@ -91,61 +90,54 @@ def damping_from_restitution(e, clipped):
         return 0.0
     if not clipped:
         return closed_form_damping(e)
-    lo, hi = 0.0, 1.0
+    lo = closed_form_damping(e)  # clipping raises the rebound, so the answer lies above this
+    hi = 1.5 * lo
     while rebound_ratio(hi, True) > e:
         hi *= 2.0
         if hi > 1e4:
             raise ValueError(f"restitution {e} cannot be reached with a clipped dashpot")
-    return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-12, rtol=1e-12)
+    return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-10, rtol=1e-10)
 
 
 SLIP_BAND = 0.05
 
 
 @njit(cache=True)
-def contact_force(delta, n, u_pw, xi, kn, kt0, cn, ct, mass, mu, clipped, force, dxi):
-    """Wall contact force (12)-(14), (17)-(19) into ``force`` and the rate of the tangential
-    displacement into ``dxi``: the relative tangential velocity while sticking; while sliding,
-    without its component along the (tangent-plane) spring, so that the spring holds the Coulomb
-    limit (the accumulated-displacement decision of MODEL.md 3, written as an ODE so that the
-    compiled core and the SciPy reference integrate the same equations).
+def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, mass, mu, clipped):
+    """Wall contact force (12)-(14), (17)-(19) and the rate of the tangential displacement.
 
     delta: overlap (20) > 0; n: unit normal from the particle centre to the axis (16);
-    u_pw: particle velocity relative to the wall, (15) with omega_p = 0; xi: accumulated tangential
+    u: particle velocity relative to the wall, (15) with omega_p = 0; x: accumulated tangential
     displacement; kt0 = 8 G_eq sqrt(R_eq) so that k_t = kt0 sqrt(delta) (18).
-    Returns the normal force magnitude (>= 0 when clipped).
+    The displacement grows with the relative tangential velocity while sticking; while sliding it
+    loses its growth along the (tangent-plane) spring, so that the spring holds the Coulomb limit
+    (the accumulated-displacement decision of MODEL.md 3, written as an ODE so that the compiled
+    core and the SciPy reference integrate the same equations).
+    Returns (Fx, Fy, Fz, dxi_x, dxi_y, dxi_z, F_n) with F_n >= 0 when clipped.
     """
-    vn = u_pw[0] * n[0] + u_pw[1] * n[1] + u_pw[2] * n[2]
+    vn = ux * nx + uy * ny + uz * nz
     root4 = delta ** 0.25
     fn = kn * delta ** 1.5 - cn * root4 * math.sqrt(kn * mass) * vn
     if clipped and fn < 0.0:
         fn = 0.0
-    xin = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2]
     kt = kt0 * math.sqrt(delta)
     nt = ct * root4 * math.sqrt(kt0 * mass)
-    ft = np.empty(3)
-    ut = np.empty(3)
-    for i in range(3):
-        ut[i] = u_pw[i] - vn * n[i]
-        ft[i] = -kt * (xi[i] - xin * n[i]) - nt * ut[i]
-    ftmag = math.sqrt(ft[0] ** 2 + ft[1] ** 2 + ft[2] ** 2)
+    # tangential relative velocity and the spring projected into the tangent plane
+    tx, ty, tz = ux - vn * nx, uy - vn * ny, uz - vn * nz
+    xin = xx * nx + xy * ny + xz * nz
+    sx, sy, sz = xx - xin * nx, xy - xin * ny, xz - xin * nz
+    fx, fy, fz = -kt * sx - nt * tx, -kt * sy - nt * ty, -kt * sz - nt * tz
+    ftmag = math.sqrt(fx * fx + fy * fy + fz * fz)
     limit = mu * abs(fn)
     scale = limit / ftmag if ftmag > limit else 1.0
-    # the spring stops stretching along itself as its force nears the Coulomb limit: growth is
-    # switched off smoothly over the last SLIP_BAND of the limit (a sharp switch chatters)
-    xt2 = 0.0
-    along = 0.0
-    for i in range(3):
-        xt = xi[i] - xin * n[i]
-        xt2 += xt * xt
-        along += xt * ut[i]
-    xtmag = math.sqrt(xt2)
+    # growth along the spring is switched off smoothly over the last SLIP_BAND of the limit
+    # (a sharp switch chatters under adaptive steps)
+    s2 = sx * sx + sy * sy + sz * sz
+    along = sx * tx + sy * ty + sz * tz
     off = 0.0
-    if xtmag > 0.0 and along > 0.0:
-        q = kt * xtmag / limit if limit > 0.0 else 2.0
-        x = min(max((q - 1.0 + SLIP_BAND) / SLIP_BAND, 0.0), 1.0)
-        off = x * x * (3.0 - 2.0 * x) * along / xt2
-    for i in range(3):
-        force[i] = fn * n[i] + scale * ft[i]
-        dxi[i] = ut[i] - off * (xi[i] - xin * n[i])
-    return fn
+    if s2 > 0.0 and along > 0.0:
+        q = kt * math.sqrt(s2) / limit if limit > 0.0 else 2.0
+        w = min(max((q - 1.0 + SLIP_BAND) / SLIP_BAND, 0.0), 1.0)
+        off = w * w * (3.0 - 2.0 * w) * along / s2
+    return (fn * nx + scale * fx, fn * ny + scale * fy, fn * nz + scale * fz,
+            tx - off * sx, ty - off * sy, tz - off * sz, fn)
