@@ -106,24 +106,39 @@ def _locate(t, h, y, k, p, o, offset, a, b, ga, gb, buf):
 
 
 @njit(cache=True)
-def _first_crossing(t, h, y, k, ynew, p, o, offset, upward, buf):
+def _first_crossing(t, h, y, k, d0, d1, p, o, offset, upward, interior, buf):
     """Smallest theta in (0, 1] where overlap + offset changes sign in the given direction, checked
-    at both ends and at three interior points of the dense output (so that a brief contact inside a
-    long step is not jumped over); -1 when none."""
-    g0 = _gap(t, y, p, o, offset)
+    at both ends (overlaps d0, d1) and, if ``interior``, at three interior points of the dense
+    output (so that a brief contact inside a long step is not jumped over); -1 when none."""
+    g0 = d0 + offset
     for q in range(1, 5):
+        if q < 4 and not interior:
+            continue
         theta = 0.25 * q
         if q == 4:
-            g1 = _gap(t + h, ynew, p, o, offset)
+            g1 = d1 + offset
         else:
             dense(y, k, h, theta, buf)
             g1 = _gap(t + theta * h, buf, p, o, offset)
         crossed = (g0 < 0.0 <= g1) if upward else (g0 > 0.0 >= g1)
         if crossed:
-            a, b = _locate(t, h, y, k, p, o, offset, theta - 0.25, theta, g0, g1, buf)
+            lo = theta - 0.25 if interior else 0.0
+            a, b = _locate(t, h, y, k, p, o, offset, lo, theta, g0, g1, buf)
             return b if not upward else a, True
         g0 = g1
     return -1.0, False
+
+
+@njit(cache=True)
+def _may_touch(t, h, y, ynew, d0, d1, p, o, offset):
+    """False when the wall cannot be reached inside the step: both end gaps exceed twice the
+    distance covered at the larger end-point lateral speed relative to the axis (in contact
+    steps are short, so only free-flight steps use the interior checks this allows to skip)."""
+    reach = 0.0
+    for tt, yy in ((t, y), (t + h, ynew)):
+        _, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], tt)
+        reach = max(reach, math.hypot(yy[3] - vcx, yy[4]))
+    return max(d0, d1) + offset > -2.0 * h * reach
 
 
 @njit(cache=True)
@@ -186,6 +201,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
     i_out = 0
     code = status.OK
     rejected = False
+    d_cur = overlap(t, y, p, o)
     _rhs(t, y, p, o, in_phase, terms, k[0])
     counters[C_RHS] += 1
     while i_out < t_out.shape[0] and t_out[i_out] <= t:
@@ -227,13 +243,15 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
             break
 
         # events on the dense output of this step
+        d_new = overlap(t + h, ynew, p, o)
         theta_cut = 1.0
         enter = False
         leave = False
         start_at = -1.0
         end_at = -1.0
         if contact_on and not in_phase:
-            th, hit = _first_crossing(t, h, y, k, ynew, p, o, margin, True, buf)
+            interior = _may_touch(t, h, y, ynew, d_cur, d_new, p, o, margin)
+            th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, margin, True, interior, buf)
             if hit:
                 theta_cut = th
                 enter = True
@@ -241,18 +259,18 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
                     start_at = th
         elif in_phase:
             if touching:
-                th, hit = _first_crossing(t, h, y, k, ynew, p, o, 0.0, False, buf)
+                th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, 0.0, False, False, buf)
                 if hit:
                     end_at = th
                     if margin == 0.0:
                         theta_cut = th
                         leave = True
             else:
-                th, hit = _first_crossing(t, h, y, k, ynew, p, o, 0.0, True, buf)
+                th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, 0.0, True, False, buf)
                 if hit:
                     start_at = th
             if margin > 0.0 and not leave:
-                th, hit = _first_crossing(t, h, y, k, ynew, p, o, margin, False, buf)
+                th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, margin, False, False, buf)
                 if hit and (end_at >= 0.0 or not touching) and th >= max(end_at, start_at):
                     theta_cut = th
                     leave = True
@@ -285,11 +303,11 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
             i_out += 1
         if theta_cut < 1.0:
             dense(y, k, h, theta_cut, ynew)
+            d_new = overlap(t_new, ynew, p, o)
 
         if touching and in_phase:
             ev = events[n_ev - 1]
             ev[E_STEPS] += 1.0
-            d_new = overlap(t_new, ynew, p, o)
             ev[E_MAX_OVERLAP] = max(ev[E_MAX_OVERLAP], d_new)
             if d_new > p[P_MAX_OVERLAP]:
                 code = status.WALL_PENETRATION
@@ -312,6 +330,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
             counters[C_CONTACT_STEPS] += 1
         y[:] = ynew
         t = t_new
+        d_cur = d_new
         if enter or leave:
             in_phase = enter
             y[6:9] = 0.0  # tangential displacement is reset at contact start and end

@@ -11,7 +11,9 @@ import numpy as np
 
 from orelift.config import Case
 from orelift.physics import contact as hertz
-from orelift.physics.drag import DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES
+from orelift.physics.drag import (
+    DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, haberman_sayre, wall_factor_f1, wall_factor_f2,
+)
 from orelift.physics.flow import MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW
 
 GRAVITY = 9.81
@@ -21,8 +23,9 @@ GRAVITY = 9.81
     P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-) = range(26)
-N_PARAMS = 26
+    P_K, P_KF1, P_KF2,
+) = range(29)
+N_PARAMS = 29
 
 # integer options
 (
@@ -113,6 +116,8 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     p[P_H_CONTACT_FIXED] = sv.paper_contact_step
     p[P_CONTACT_MARGIN] = sv.paper_contact_margin * pt.diameter if paper else 0.0
     p[P_MAX_OVERLAP] = sv.max_overlap * pt.diameter
+    lam = case.lam
+    p[P_K], p[P_KF1], p[P_KF2] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
 
     o = np.zeros(N_OPTIONS, dtype=np.int64)
     o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]

@@ -9,12 +9,12 @@ from numba import njit
 
 from orelift.core.params import (
     O_ADDED_MASS, O_AM_PATH, O_CLIPPED, O_CONTACT, O_DRAG, O_DRAG_LAW, O_GRAVITY, O_LIFT, O_MOTION,
-    O_PRESSURE, O_PROFILE, P_AMP, P_CN, P_CT, P_DP, P_EPS, P_FREQ, P_G, P_KN, P_KT0, P_M_DAMP,
+    O_PRESSURE, O_PROFILE, P_AMP, P_CN, P_K, P_KF1, P_KF2, P_CT, P_DP, P_EPS, P_FREQ, P_G, P_KN, P_KT0, P_M_DAMP,
     P_MU_C, P_MU_F, P_N, P_PHASE, P_RADIUS, P_RHO_F, P_RHO_P, P_U, T_ADDED_MASS, T_CONTACT,
     T_DRAG, T_GRAVITY, T_LIFT, T_PRESSURE,
 )
 from orelift.physics.contact import contact_force
-from orelift.physics.drag import drag_factor
+from orelift.physics.drag import drag_factor_walls
 from orelift.physics.flow import axial_profile, riser_state
 from orelift.physics.lift import saffman_mei_coefficient
 
@@ -36,9 +36,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
     The contact force acts only while ``in_contact`` and the overlap is positive.
     """
     rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
-    vol = math.pi * dp ** 3 / 6.0
+    vol = math.pi / 6.0 * dp * dp * dp
     m_p = p[P_RHO_P] * vol
-    lam = dp / (2.0 * p[P_RADIUS])
 
     xc, vcx, acx = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
     dx = y[0] - xc
@@ -58,12 +57,12 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
 
     terms[:, :] = 0.0
     if o[O_DRAG]:
-        c = 3.0 * math.pi * mu * dp * drag_factor(o[O_DRAG_LAW], re_p, lam)
+        c = 3.0 * math.pi * mu * dp * drag_factor_walls(o[O_DRAG_LAW], re_p, p[P_K], p[P_KF1], p[P_KF2])
         terms[T_DRAG, 0] = c * wx
         terms[T_DRAG, 1] = c * wy
         terms[T_DRAG, 2] = c * wz
     if o[O_LIFT]:
-        c = math.pi * dp ** 3 / 8.0 * rho * saffman_mei_coefficient(re_p, re_s)
+        c = 0.75 * vol * rho * saffman_mei_coefficient(re_p, re_s)  # pi d^3/8 = 3V/4
         terms[T_LIFT, 0] = -c * wz * curly  # c (w x curl u), curl u has no z component
         terms[T_LIFT, 1] = c * wz * curlx
         terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)

@@ -116,11 +116,12 @@ def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, ma
     Returns (Fx, Fy, Fz, dxi_x, dxi_y, dxi_z, F_n) with F_n >= 0 when clipped.
     """
     vn = ux * nx + uy * ny + uz * nz
-    root4 = delta ** 0.25
-    fn = kn * delta ** 1.5 - cn * root4 * math.sqrt(kn * mass) * vn
+    root2 = math.sqrt(delta)
+    root4 = math.sqrt(root2)
+    fn = kn * delta * root2 - cn * root4 * math.sqrt(kn * mass) * vn
     if clipped and fn < 0.0:
         fn = 0.0
-    kt = kt0 * math.sqrt(delta)
+    kt = kt0 * root2
     nt = ct * root4 * math.sqrt(kt0 * mass)
     # tangential relative velocity and the spring projected into the tangent plane
     tx, ty, tz = ux - vn * nx, uy - vn * ny, uz - vn * nz

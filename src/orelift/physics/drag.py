@@ -33,8 +33,9 @@ def wall_factor_f2(lam):
 
 
 @njit(cache=True)
-def drag_factor(code, re, lam):
-    """f = C_D Re_p / 24 for law ``code`` at particle Reynolds number ``re`` and d/D = ``lam``.
+def drag_factor_walls(code, re, k, kf1, kf2):
+    """f = C_D Re_p / 24 for law ``code`` at particle Reynolds number ``re``, given the wall
+    factors K (4), K_F1 (5), K_F2 (6) (precomputed: they depend on d/D only).
 
     DRAG_PAPER, eq. (3) with the gap decision of MODEL.md 2.1: 24K/Re for Re <= 1,
     (24/Re)(Re^(2/3)/6 + K) for 1 < Re < 100, 0.42 K_F1 for 100 <= Re <= 1e5, 0.42 K_F2 above.
@@ -44,16 +45,20 @@ def drag_factor(code, re, lam):
     if code == DRAG_STOKES:
         return 1.0
     if code == DRAG_CLIFT_GAUVIN:
-        return wall_factor_f1(lam) * (
-            1.0 + 0.15 * re ** 0.687 + 0.0175 * re / (1.0 + 42500.0 * re ** -1.16)
-        )
+        return kf1 * (1.0 + 0.15 * re ** 0.687 + 0.0175 * re / (1.0 + 42500.0 * re ** -1.16))
     if re <= 1.0:
-        return haberman_sayre(lam)
+        return k
     if re < 100.0:
-        return re ** (2.0 / 3.0) / 6.0 + haberman_sayre(lam)
+        return re ** (2.0 / 3.0) / 6.0 + k
     if re <= 1e5:
-        return 0.42 * wall_factor_f1(lam) * re / 24.0
-    return 0.42 * wall_factor_f2(lam) * re / 24.0
+        return 0.0175 * kf1 * re
+    return 0.0175 * kf2 * re
+
+
+@njit(cache=True)
+def drag_factor(code, re, lam):
+    """:func:`drag_factor_walls` with the wall factors of d/D = ``lam``."""
+    return drag_factor_walls(code, re, haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam))
 
 
 @njit(cache=True)
