@@ -119,6 +119,49 @@ def run(
         raise typer.Exit(1)
 
 
+@app.command()
+def paper(
+    study: Annotated[str, typer.Option("--study", help="S1, S2, S3 or all")] = "all",
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-paper"),
+    json_out: Annotated[bool, typer.Option("--json", help="print the summary as one JSON object")] = False,
+    force: Annotated[bool, typer.Option("--force", help="overwrite results already in --out")] = False,
+    debug: DebugOpt = False,
+):
+    """Reproduce the paper's studies: metrics table, figures 6-21, statement checks, HTML report."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    from orelift.paper.reproduce import reproduce
+    from orelift.studies import STUDIES
+
+    which = STUDIES if study.lower() == "all" else tuple(s.strip().upper() for s in study.split(","))
+    bad = [s for s in which if s not in STUDIES]
+    if bad:
+        _fail(f"--study {study}: unknown study {bad[0]!r}; choose from S1, S2, S3 or all", debug)
+    if (out / "report.html").exists() and not force:
+        _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeRemainingColumn(), console=err, disable=json_out) as bar:
+
+        def progress(total):
+            task = bar.add_task("cases", total=total)
+            return lambda n: bar.advance(task, n)
+
+        summary = reproduce(out, which, progress=progress)
+    if json_out:
+        sys.stdout.write(json.dumps({k: summary[k] for k in ("studies", "statements", "cases")}) + "\n")
+        return
+    console = Console()
+    table = Table(title="published statements (MODEL.md 7)")
+    for col in ("#", "check", "evidence"):
+        table.add_column(col)
+    for s in summary["statements"]:
+        verdict = "-" if s["passed"] is None else ("[green]PASS[/]" if s["passed"] else "[red]FAIL[/]")
+        table.add_row(str(s["id"]), verdict, s["evidence"])
+    console.print(table)
+    walls = ", ".join(f"{k} {v:.1f} s" for k, v in summary["studies"].items())
+    console.print(f"{summary['cases']} cases ({walls}); report, figures and tables in {out}/")
+
+
 @config_app.command("show")
 def config_show(config: ConfigArg = None, set_: SetOpt = None, debug: DebugOpt = False):
     """Print the full configuration (defaults, or CONFIG with --set applied) as TOML."""

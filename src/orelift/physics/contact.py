@@ -72,7 +72,7 @@ def rebound_ratio(damping, clipped):
     separated.terminal = released.terminal = True
     separated.direction = released.direction = -1
     events = [separated, released] if clipped else [separated]
-    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", rtol=1e-12, atol=1e-14, events=events)
+    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", rtol=1e-10, atol=1e-12, events=events)
     hits = [ev[0] for ev in sol.y_events if len(ev)]
     if not hits:
         return 0.0  # the particle never leaves (over-damped): no rebound
