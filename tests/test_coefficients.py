@@ -5,6 +5,7 @@ import math
 import pytest
 
 from orelift.physics import contact as hz
+from orelift.physics import restitution as rs
 from orelift.physics.drag import (
     DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, drag_coefficient, drag_factor, haberman_sayre,
     wall_factor_f1, wall_factor_f2,
@@ -98,14 +99,21 @@ def test_hertz_theory_chung_ooi():
 @pytest.mark.parametrize("e", [0.2, 0.5, 0.76, 0.95])
 def test_damping_reproduces_restitution(e):
     """Calibrated clipped dashpot gives e; the closed form, clipped, rebounds higher (VERIFY.md trap)."""
-    c = hz.damping_from_restitution(e, True)
-    assert hz.rebound_ratio(c, True) == pytest.approx(e, abs=1e-8)
-    closed = hz.closed_form_damping(e)
-    assert hz.rebound_ratio(closed, True) > e
-    assert hz.rebound_ratio(closed, False) == pytest.approx(e, abs=1e-6)  # exact with attraction
+    c = rs.damping_from_restitution(e, True)
+    assert rs.rebound_ratio(c, True) == pytest.approx(e, abs=1e-8)
+    closed = rs.closed_form_damping(e)
+    assert rs.rebound_ratio(closed, True) > e
+    assert rs.rebound_ratio(closed, False) == pytest.approx(e, abs=1e-6)  # exact with attraction
 
 
 def test_closed_form_clipping_trap_values():
     """VERIFY.md: the closed form with clipping gives 0.2 -> 0.325, 0.5 -> 0.550, 0.8 -> 0.808."""
     for e, clipped in ((0.2, 0.325), (0.5, 0.550), (0.8, 0.808)):
-        assert hz.rebound_ratio(hz.closed_form_damping(e), True) == pytest.approx(clipped, abs=2e-3)
+        assert rs.rebound_ratio(rs.closed_form_damping(e), True) == pytest.approx(clipped, abs=2e-3)
+
+
+def test_calibrated_table_matches_root_finding():
+    """The shipped clipped-mode table reproduces e within 1e-5 between its grid points."""
+    for e in (0.0234, 0.137, 0.4551, 0.7605, 0.9333, 0.9991):
+        assert rs.rebound_ratio(rs.damping_from_restitution(e, True), True) == pytest.approx(e, abs=1e-5)
+    assert rs.damping_from_restitution(0.01, True) == pytest.approx(rs.root_find_damping(0.01))

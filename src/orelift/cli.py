@@ -109,7 +109,7 @@ def run(
     result.to_netcdf(target)
     write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
     fig, _ = time_histories(result)
-    write_atomic(out / "time_histories.png", lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    write_atomic(out / "time_histories.png", lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
     if json_out:
         keys = ("status", "metrics", "config", "timing")
         sys.stdout.write(json.dumps({k: summary[k] for k in keys}) + "\n")

@@ -21,7 +21,8 @@ def time_histories(result: Result, periods: float = 3.0, axes=None):
     m = t >= t[-1] - periods * T
     tt = (t[m] - t[-1] + periods * T) / T
     if axes is None:
-        fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True, constrained_layout=True)
+        fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+        fig.subplots_adjust(left=0.12, right=0.97, top=0.95, bottom=0.08, hspace=0.12)
     else:
         fig = axes[0].figure
     series = [

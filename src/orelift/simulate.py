@@ -20,12 +20,21 @@ from orelift.core.integrator import (
     E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
 from orelift.core.params import N_STATE, O_MOTION, initial_state, pack
-from orelift.core.reference import integrate_reference
 from orelift.core.rhs import force_history
 from orelift.physics.flow import riser_state
 from orelift.result import Result, build_dataset, events_table
 
-BACKENDS = {"compiled": integrate, "scipy": integrate_reference}
+
+
+def backend_function(name: str):
+    """The integrator of a backend: the compiled core or the SciPy reference path."""
+    if name == "compiled":
+        return integrate
+    if name == "scipy":
+        from orelift.core.reference import integrate_reference
+
+        return integrate_reference
+    raise ValueError(f"backend = {name!r}: must be 'compiled' or 'scipy'")
 
 
 def output_times(case: Case, window_only: bool = False) -> np.ndarray:
@@ -141,9 +150,7 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     budget, step-size underflow, NaN, wall penetration) ends the integration early and is reported
     in ``Result.status``; metrics are then not computed.
     """
-    run = BACKENDS.get(backend)
-    if run is None:
-        raise ValueError(f"backend = {backend!r}: must be one of {sorted(BACKENDS)}")
+    run = backend_function(backend)
     prep = prepare(case)
     samples = np.full((len(prep.t_out), N_STATE), np.nan)
     events = np.empty((event_capacity(case), N_EVENT_FIELDS))

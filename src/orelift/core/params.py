@@ -11,6 +11,7 @@ import numpy as np
 
 from orelift.config import Case
 from orelift.physics import contact as hertz
+from orelift.physics.restitution import damping_from_restitution
 from orelift.physics.drag import (
     DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, haberman_sayre, wall_factor_f1, wall_factor_f2,
 )
@@ -74,8 +75,8 @@ def contact_constants(case: Case) -> dict[str, float]:
         "g_eq": g_eq,
         "kn": hertz.hertz_stiffness(e_eq, r_eq),
         "kt0": 8.0 * g_eq * math.sqrt(r_eq),
-        "cn": hertz.damping_from_restitution(case.contact.restitution, clipped),
-        "ct": hertz.damping_from_restitution(case.contact.tangential_restitution, clipped),
+        "cn": damping_from_restitution(case.contact.restitution, clipped),
+        "ct": damping_from_restitution(case.contact.tangential_restitution, clipped),
         "damping_mass": mass,
     }
 

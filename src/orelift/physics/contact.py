@@ -2,15 +2,12 @@
 
 Paper eqs (12)-(25) with the decisions of MODEL.md section 3: damping from the restitution
 coefficient (closed form when attraction is kept, calibrated when the normal force is clipped at
-zero), and a tangential displacement accumulated over the contact as part of the ODE state.
+zero; :mod:`orelift.physics.restitution`), and a tangential displacement accumulated over the contact as part of the ODE state.
 """
 
 import math
-from functools import lru_cache
 
 from numba import njit
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 
 def equivalent_modulus(e1, nu1, e2, nu2):
@@ -38,68 +35,7 @@ def hertz_max_overlap(mass, r_eq, e_eq, speed):
     return (15.0 * mass * speed ** 2 / (16.0 * e_eq * math.sqrt(r_eq))) ** 0.4
 
 
-def closed_form_damping(e):
-    """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model)."""
-    if e >= 1.0:
-        return 0.0
-    le = math.log(e)
-    return math.sqrt(5.0) * abs(le) / math.sqrt(le * le + math.pi ** 2)
-
-
-def rebound_ratio(damping, clipped):
-    """Restitution of one dry normal impact for the dimensionless dashpot constant ``damping``.
-
-    In units delta* = (m v^2/k_n)^(2/5), t* = delta*/v the impact obeys
-    s'' = -(s^(3/2) + C s^(1/4) s'), s(0) = 0, s'(0) = 1, whatever m, k_n and v: the ratio depends
-    on C alone. Clipped: the contact ends when the force first reaches zero (the particle then
-    leaves at constant speed); attractive: when the overlap returns to zero.
-    """
-
-    def force(s, ds):
-        sp = max(s, 0.0)
-        return sp ** 1.5 + damping * sp ** 0.25 * ds
-
-    def rhs(_t, y):
-        f = force(y[0], y[1])
-        return [y[1], -(max(f, 0.0) if clipped else f)]
-
-    def separated(_t, y):
-        return y[0]
-
-    def released(_t, y):
-        return force(y[0], y[1]) if y[1] < 0 else 1.0
-
-    separated.terminal = released.terminal = True
-    separated.direction = released.direction = -1
-    events = [separated, released] if clipped else [separated]
-    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", rtol=1e-10, atol=1e-12, events=events)
-    hits = [ev[0] for ev in sol.y_events if len(ev)]
-    if not hits:
-        return 0.0  # the particle never leaves (over-damped): no rebound
-    return -hits[0][1]
-
-
-@lru_cache(maxsize=256)
-def damping_from_restitution(e, clipped):
-    """Dimensionless dashpot constant C_n of eq. (19) that makes a dry impact rebound with ``e``.
-
-    Attraction kept: the closed form. Force clipped at zero: the closed form over-predicts the
-    rebound (e.g. 0.2 -> 0.325), so C is root-found on :func:`rebound_ratio`.
-    """
-    if e >= 1.0:
-        return 0.0
-    if not clipped:
-        return closed_form_damping(e)
-    lo = closed_form_damping(e)  # clipping raises the rebound, so the answer lies above this
-    hi = 1.5 * lo
-    while rebound_ratio(hi, True) > e:
-        hi *= 2.0
-        if hi > 1e4:
-            raise ValueError(f"restitution {e} cannot be reached with a clipped dashpot")
-    return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-10, rtol=1e-10)
-
-
-SLIP_BAND = 0.05
+SLIP_BAND = 0.05  # fraction of the Coulomb limit over which the spring stops growing
 
 
 @njit(cache=True)

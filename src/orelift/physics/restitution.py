@@ -1,0 +1,105 @@
+"""Dashpot constant from the restitution coefficient (MODEL.md section 3, VERIFY.md section 2).
+
+With attraction kept, C = sqrt(5)|ln e|/sqrt(ln^2 e + pi^2) gives e exactly. With the normal force
+clipped at zero (the default) the same C rebounds too fast (0.2 -> 0.325), so C comes from a
+calibrated table (``clipped_damping.csv``, made by :func:`build_table` with root finding on the
+dimensionless impact, linear interpolation accurate to ~1e-6 in e) and from root finding outside it.
+"""
+
+import math
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+TABLE = Path(__file__).with_name("clipped_damping.csv")
+
+
+def closed_form_damping(e):
+    """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model)."""
+    if e >= 1.0:
+        return 0.0
+    le = math.log(e)
+    return math.sqrt(5.0) * abs(le) / math.sqrt(le * le + math.pi ** 2)
+
+
+def rebound_ratio(damping, clipped):
+    """Restitution of one dry normal impact for the dimensionless dashpot constant ``damping``.
+
+    In units delta* = (m v^2/k_n)^(2/5), t* = delta*/v the impact obeys
+    s'' = -(s^(3/2) + C s^(1/4) s'), s(0) = 0, s'(0) = 1, whatever m, k_n and v: the ratio depends
+    on C alone. Clipped: the contact ends when the force first reaches zero (the particle then
+    leaves at constant speed); attractive: when the overlap returns to zero.
+    """
+
+    def force(s, ds):
+        sp = max(s, 0.0)
+        return sp ** 1.5 + damping * sp ** 0.25 * ds
+
+    def rhs(_t, y):
+        f = force(y[0], y[1])
+        return [y[1], -(max(f, 0.0) if clipped else f)]
+
+    def separated(_t, y):
+        return y[0]
+
+    def released(_t, y):
+        return force(y[0], y[1]) if y[1] < 0 else 1.0
+
+    separated.terminal = released.terminal = True
+    separated.direction = released.direction = -1
+    events = [separated, released] if clipped else [separated]
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", rtol=1e-10, atol=1e-12, events=events)
+    hits = [ev[0] for ev in sol.y_events if len(ev)]
+    if not hits:
+        return 0.0  # the particle never leaves (over-damped): no rebound
+    return -hits[0][1]
+
+
+def root_find_damping(e):
+    """C that makes the clipped dashpot rebound with ``e``, root-found on :func:`rebound_ratio`."""
+    lo = closed_form_damping(e)  # clipping raises the rebound, so the answer lies above this
+    hi = 1.5 * lo
+    while rebound_ratio(hi, True) > e:
+        hi *= 2.0
+        if hi > 1e4:
+            raise ValueError(f"restitution {e} cannot be reached with a clipped dashpot")
+    from scipy.optimize import brentq
+
+    return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-10, rtol=1e-10)
+
+
+
+
+@lru_cache(maxsize=1)
+def _table():
+    data = np.loadtxt(TABLE, delimiter=",", skiprows=1)
+    return data[:, 0], data[:, 1]
+
+
+@lru_cache(maxsize=256)
+def damping_from_restitution(e, clipped):
+    """Dimensionless dashpot constant C_n of eq. (19) that makes a dry impact rebound with ``e``:
+    the closed form when attraction is kept, the calibrated table (or root finding below its
+    range) when the force is clipped."""
+    if e >= 1.0:
+        return 0.0
+    if not clipped:
+        return closed_form_damping(e)
+    es, cs = _table()
+    if e < es[0]:
+        return root_find_damping(e)
+    return float(np.interp(e, es, cs))
+
+
+def build_table(path=TABLE, step=1e-3, lowest=0.02):
+    """Write the clipped-mode table C(e) for e from ``lowest`` to 1 (slow: one root find per row)."""
+    es = np.round(np.arange(lowest, 1.0, step), 6)
+    rows = ["e,C"] + [f"{e:.6f},{root_find_damping(float(e)):.12g}" for e in es] + ["1.000000,0"]
+    Path(path).write_text("\n".join(rows) + "\n")
+
+
+if __name__ == "__main__":
+    build_table()
