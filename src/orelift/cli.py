@@ -79,6 +79,8 @@ def _print_table(result, out_dir: Path | None) -> None:
         f"{tm['steps']} steps ({tm['contact_steps']} near contact), {len(result.events)} contacts, "
         f"integration {tm['integrate_s']:.3f} s"
     )
+    for w in result.warnings:
+        err.print(f"warning: {w}", markup=False)
     if out_dir is not None:
         console.print(f"results in {out_dir}/: result.nc, summary.json, time_histories.png")
 
@@ -160,6 +162,39 @@ def paper(
     console.print(table)
     walls = ", ".join(f"{k} {v:.1f} s" for k, v in summary["studies"].items())
     console.print(f"{summary['cases']} cases ({walls}); report, figures and tables in {out}/")
+
+
+@app.command()
+def validate(
+    only: Annotated[Optional[list[str]], typer.Option("--only", help="run only this check group (repeatable)")] = None,
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-validation"),
+    json_out: Annotated[bool, typer.Option("--json", help="print the checks as one JSON list")] = False,
+    debug: DebugOpt = False,
+):
+    """Verification and validation checks; exit status 1 if any check fails."""
+    from orelift.validation.run import validate as run_checks
+
+    try:
+        checks = run_checks(only, out)
+    except ValueError as exc:
+        _fail(str(exc), debug)
+    if json_out:
+        keys = ("name", "case", "quantity", "expected", "obtained", "error", "tolerance", "passed")
+        sys.stdout.write(json.dumps([{k: c.to_dict()[k] for k in keys} for c in checks]) + "\n")
+    else:
+        console = Console()
+        for name in dict.fromkeys(c.name for c in checks):
+            table = Table(title=name)
+            for col in ("case", "quantity", "expected", "obtained", "error", "tolerance", ""):
+                table.add_column(col)
+            for c in (c for c in checks if c.name == name):
+                table.add_row(c.case, c.quantity, f"{c.expected:.6g}", f"{c.obtained:.6g}", f"{c.error:.2e}",
+                              f"{c.tolerance:.2g} {c.mode}", "[green]PASS[/]" if c.passed else "[red]FAIL[/]")
+            console.print(table)
+        n_fail = sum(not c.passed for c in checks)
+        console.print(f"{len(checks) - n_fail} of {len(checks)} checks passed; validation.json and figures in {out}/")
+    if any(not c.passed for c in checks):
+        raise typer.Exit(1)
 
 
 @config_app.command("show")

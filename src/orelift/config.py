@@ -82,6 +82,7 @@ class Release(_Section):
 
     x: Finite = Field(0.0, description="offset from the axis in x at t = 0 [m]")
     y: Finite = Field(0.0, description="offset from the axis in y at t = 0 [m]")
+    z: Finite = Field(0.0, description="height at t = 0 (above the wall in the plane_wall domain) [m]")
     vx: Finite = Field(0.0, description="x velocity relative to the local fluid at t = 0 [m/s]")
     vy: Finite = Field(0.0, description="y velocity relative to the local fluid at t = 0 [m/s]")
     vz: Finite = Field(0.0, description="z velocity relative to the local fluid at t = 0 [m/s]")
@@ -98,6 +99,11 @@ class Contact(_Section):
         "clipped",
         description="'clipped': F_n >= 0, damping calibrated so the rebound equals e_n; "
         "'attractive': F_n may pull, damping from the closed form sqrt(5)|ln e|/sqrt(ln^2 e+pi^2)",
+    )
+    restitution_model: Literal["dry", "wet_legendre2005"] = Field(
+        "dry",
+        description="'dry': restitution as given; 'wet_legendre2005': e_wet = e_n exp(-35/St) with "
+        "St = rho_p d v_impact/(9 mu_f) at each impact (lubrication film, Legendre et al. 2005)",
     )
     damping_mass: Literal["particle", "effective"] = Field(
         "particle",
@@ -160,6 +166,12 @@ class Run(_Section):
         20, description="metrics over this many final periods [-]"
     )
     samples_per_period: Annotated[int, Field(ge=16)] = 500
+    duration: Positive | None = Field(
+        None, description="simulated time, overriding run.periods (plane_wall domain) [s]"
+    )
+    output_step: Positive | None = Field(
+        None, description="output sampling interval, overriding run.samples_per_period [s]"
+    )
     settle_tolerance: Positive = Field(
         2e-3,
         description="periodic-state check: largest allowed drift of the per-period metrics "
@@ -170,6 +182,12 @@ class Run(_Section):
 class Case(_Section):
     """One complete simulation case."""
 
+    domain: Literal["riser", "plane_wall"] = Field(
+        "riser",
+        description="'riser': the vibrating pipe of the paper; 'plane_wall': a horizontal wall at "
+        "z = 0 under the particle in quiescent fluid (impact benchmarks, Gondret experiment); its "
+        "material is riser.youngs_modulus and riser.poisson_ratio",
+    )
     fluid: Fluid = Field(default_factory=Fluid)
     riser: Riser = Field(default_factory=Riser)
     particle: Particle = Field(default_factory=Particle)
@@ -182,19 +200,25 @@ class Case(_Section):
     @model_validator(mode="after")
     def _geometry(self) -> "Case":
         d, D = self.particle.diameter, self.riser.diameter
-        if d >= D:
+        if self.domain == "riser" and d >= D:
             raise ValueError(
                 f"particle.diameter = {d:g} m must be smaller than riser.diameter = {D:g} m (d < D)"
             )
+        if self.domain == "plane_wall":
+            if self.release.z < d / 2:
+                raise ValueError(
+                    f"release.z = {self.release.z:g} m must be at least d/2 = {d / 2:g} m above the wall"
+                )
+            return self
         r = math.hypot(self.release.x, self.release.y)
         if r > (D - d) / 2:
             raise ValueError(
                 f"release offset |(x, y)| = {r:g} m must be at most (D - d)/2 = {(D - d) / 2:g} m"
             )
-        if self.run.averaging_periods > self.run.periods:
+        if self.run.averaging_periods * self.period > self.duration * (1 + 1e-12):
             raise ValueError(
-                f"run.averaging_periods = {self.run.averaging_periods} must not exceed "
-                f"run.periods = {self.run.periods:g}"
+                f"run.averaging_periods = {self.run.averaging_periods} must not exceed the run length "
+                f"of {self.duration / self.period:g} periods (run.periods or run.duration)"
             )
         return self
 
@@ -222,6 +246,11 @@ class Case(_Section):
     @property
     def period(self) -> float:
         return 1.0 / self.riser.motion.frequency
+
+    @property
+    def duration(self) -> float:
+        """Simulated time [s]: run.duration, else run.periods riser periods."""
+        return self.run.duration if self.run.duration is not None else self.run.periods * self.period
 
 
 # ---------------------------------------------------------------------------------------------
@@ -337,7 +366,7 @@ def load_case(path: str | Path | None = None, overrides: dict[str, Any] | None =
 
 def to_toml(case: Case) -> str:
     """The full case as TOML (every key, defaults included)."""
-    return tomli_w.dumps(case.model_dump(mode="json"))
+    return tomli_w.dumps(case.model_dump(mode="json", exclude_none=True))  # TOML has no null
 
 
 def from_toml(text: str) -> Case:

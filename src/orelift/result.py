@@ -30,7 +30,10 @@ EVENT_COLUMNS = {
     "max_overlap": (ig.E_MAX_OVERLAP, "m", "largest overlap delta_n (eq. 20) at step ends"),
     "hertz_time": (ig.E_T_HERTZ, "s", "elastic Hertz contact time at the impact speed"),
     "steps": (ig.E_STEPS, "1", "integration steps taken in contact"),
+    "max_step": (ig.E_H_MAX, "s", "largest integration step taken in contact"),
+    "restitution": (ig.E_RESTITUTION, "1", "restitution the dashpot was set for at this impact"),
 }
+STEP_GUARD = 50  # a contact step above t_c / 50 is reported (LIGGGHTS' fix check/timestep/gran)
 
 
 def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
@@ -40,7 +43,18 @@ def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
     df["phase"] = np.mod(mot.frequency * df["t_start"] + mot.phase / (2 * math.pi), 1.0)
     df["duration"] = df["t_end"] - df["t_start"]
     df["steps"] = df["steps"].astype(int)
+    df["step_ok"] = df["max_step"] <= df["hertz_time"] / STEP_GUARD
     return df
+
+
+def step_warnings(events: pd.DataFrame) -> list[str]:
+    """One warning per run whose contact steps exceeded t_c/50 (the contact is under-resolved)."""
+    bad = events[~events["step_ok"]]
+    if not len(bad):
+        return []
+    worst = (bad["max_step"] / bad["hertz_time"]).max()
+    return [f"{len(bad)} of {len(events)} contacts were stepped coarser than t_c/{STEP_GUARD} "
+            f"(largest step {worst:.3g} t_c): reduce solver.paper_contact_step or raise solver.contact_steps"]
 
 
 def build_dataset(case, t, states, riser, forces, in_contact, events) -> xr.Dataset:
@@ -95,6 +109,7 @@ class Result:
     settle_drift: float
     transient_periods: int | None
     timing: dict = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -115,6 +130,7 @@ class Result:
             "t_final": self.t_final,
             "config": self.case.model_dump(mode="json"),
             "timing": self.timing,
+            "warnings": self.warnings,
             "orelift_version": __version__,
         }
 

@@ -22,7 +22,7 @@ from orelift.core.integrator import (
 from orelift.core.params import N_STATE, O_MOTION, initial_state, pack
 from orelift.core.rhs import force_history
 from orelift.physics.flow import riser_state
-from orelift.result import Result, build_dataset, events_table
+from orelift.result import Result, build_dataset, events_table, step_warnings
 
 
 
@@ -40,17 +40,16 @@ def backend_function(name: str):
 def output_times(case: Case, window_only: bool = False) -> np.ndarray:
     """Uniform output grid, samples_per_period per riser period, both ends included; only the final
     averaging window (and one period before it, for the phase search) when ``window_only``."""
-    n_per = case.run.samples_per_period
-    t_end = case.run.periods * case.period
-    n = int(round(case.run.periods * n_per))
-    t = np.linspace(0.0, t_end, n + 1)
+    t_end = case.duration
+    step = case.run.output_step or case.period / case.run.samples_per_period
+    t = np.linspace(0.0, t_end, int(round(t_end / step)) + 1)
     if window_only:
         return t[t >= t_end - (case.run.averaging_periods + 1) * case.period * (1 + 1e-12)]
     return t
 
 
 def event_capacity(case: Case) -> int:
-    return int(50 * case.run.periods) + 100
+    return int(50 * case.duration / case.period) + 100
 
 
 @dataclass
@@ -67,8 +66,7 @@ class Prepared:
 
 def prepare(case: Case, window_only: bool = False) -> Prepared:
     p, o = pack(case)
-    return Prepared(case, p, o, initial_state(case), output_times(case, window_only),
-                    case.run.periods * case.period)
+    return Prepared(case, p, o, initial_state(case), output_times(case, window_only), case.duration)
 
 
 def merge_contact_states(t, states, events):
@@ -111,7 +109,7 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
 
     metrics, drift, transient = None, math.nan, None
     name = status.NAMES[int(code)]
-    if code == status.OK:
+    if code == status.OK and case.domain == "riser":
         series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 1],
                         vx=states[:, 3], vz=states[:, 5])
         metrics, drift = compute_metrics(
@@ -119,7 +117,7 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
             mot.phase, case.riser.diameter, case.riser.axial_velocity,
         )
         if keep_series:
-            transient = transient_periods(series, case.period, int(math.floor(case.run.periods + 1e-9)),
+            transient = transient_periods(series, case.period, int(math.floor(case.duration / case.period + 1e-9)),
                                           case.riser.diameter, case.run.settle_tolerance)
         if drift > case.run.settle_tolerance:
             name = status.NAMES[status.NOT_SETTLED]
@@ -137,9 +135,10 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
         contact_mask = in_contact_mask(t, events)
         forces = force_history(t, states, contact_mask, prep.p, prep.o)
         ds = build_dataset(case, t, states, riser, forces, contact_mask, events)
-    return Result(case=case, status=name, t_final=float(t_final), dataset=ds,
-                  events=events_table(case, events), metrics=metrics, settle_drift=float(drift),
-                  transient_periods=transient, timing=timing)
+    table = events_table(case, events)
+    return Result(case=case, status=name, t_final=float(t_final), dataset=ds, events=table,
+                  metrics=metrics, settle_drift=float(drift), transient_periods=transient,
+                  timing=timing, warnings=step_warnings(table))
 
 
 def simulate(case: Case, backend: str = "compiled") -> Result:

@@ -15,12 +15,13 @@ from numba import njit
 from orelift.core import status
 from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
-    N_STATE, N_TERMS, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_MOTION, P_AMP, P_ATOL,
-    P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_EQ, P_FREQ, P_H_CONTACT_FIXED, P_H_FREE,
-    P_MAX_OVERLAP, P_PHASE, P_RADIUS, P_RHO_F, P_RHO_P, P_RTOL, O_ADDED_MASS,
+    N_STATE, N_TERMS, O_ADDED_MASS, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
+    P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
+    P_H_CONTACT_FIXED, P_H_FREE, P_MAX_OVERLAP, P_MU_F, P_RHO_F, P_RHO_P, P_RTOL,
 )
+from orelift.core.geometry import wall
 from orelift.core.rhs import force_terms, overlap
-from orelift.physics.flow import riser_state
+from orelift.physics.restitution import damping_for
 
 # contact event record
 (
@@ -28,7 +29,9 @@ from orelift.physics.flow import riser_state
 ) = range(9)
 E_Y_START = 9  # 6 entries: position and velocity at contact start
 E_Y_END = 15  # 6 entries at contact end
-N_EVENT_FIELDS = 21
+E_H_MAX = 21  # largest step taken in contact
+E_RESTITUTION = 22  # restitution the dashpot was set for at this impact (wet model: per impact)
+N_EVENT_FIELDS = 23
 
 # counters returned alongside the status
 (C_STEPS, C_REJECTED, C_RHS, C_CONTACT_STEPS) = range(4)
@@ -132,32 +135,35 @@ def _first_crossing(t, h, y, k, d0, d1, p, o, offset, upward, interior, buf):
 @njit(cache=True)
 def _may_touch(t, h, y, ynew, d0, d1, p, o, offset):
     """False when the wall cannot be reached inside the step: both end gaps exceed twice the
-    distance covered at the larger end-point lateral speed relative to the axis (in contact
-    steps are short, so only free-flight steps use the interior checks this allows to skip)."""
+    distance covered at the larger end-point speed relative to the wall (in contact steps are
+    short, so only free-flight steps use the interior checks this allows to skip)."""
     reach = 0.0
     for tt, yy in ((t, y), (t + h, ynew)):
-        _, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], tt)
-        reach = max(reach, math.hypot(yy[3] - vcx, yy[4]))
+        _, _, _, _, vwx, vwy, vwz = wall(tt, yy, p, o)
+        reach = max(reach, math.sqrt((yy[3] - vwx) ** 2 + (yy[4] - vwy) ** 2 + (yy[5] - vwz) ** 2))
     return max(d0, d1) + offset > -2.0 * h * reach
 
 
 @njit(cache=True)
 def _normal_tangential(t, y, p, o):
-    """Normal and tangential speed of the particle relative to the wall at the nearest wall point;
-    normal > 0 away from the axis (towards the wall)."""
-    xc, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
-    dx = y[0] - xc
-    dy = y[1]
-    r = math.hypot(dx, dy)
-    ux = y[3] - vcx
-    uy = y[4]
-    uz = y[5]
-    if r == 0.0:
-        return 0.0, math.sqrt(ux * ux + uy * uy + uz * uz)
-    vn = (ux * dx + uy * dy) / r
-    tx = ux - vn * dx / r
-    ty = uy - vn * dy / r
-    return vn, math.sqrt(tx * tx + ty * ty + uz * uz)
+    """Normal and tangential speed of the particle relative to the wall; normal > 0 towards the
+    wall."""
+    _, nx, ny, nz, vwx, vwy, vwz = wall(t, y, p, o)
+    ux, uy, uz = y[3] - vwx, y[4] - vwy, y[5] - vwz
+    vn = -(ux * nx + uy * ny + uz * nz)
+    tx, ty, tz = ux + vn * nx, uy + vn * ny, uz + vn * nz
+    return vn, math.sqrt(tx * tx + ty * ty + tz * tz)
+
+
+@njit(cache=True)
+def impact_damping(p, o, speed):
+    """Restitution and dashpot constant for an impact at normal speed ``speed``: the dry e_n, or
+    e_n exp(-35/St), St = rho_p d v/(9 mu_f), with the wet model (Legendre et al. 2005)."""
+    e = p[P_E_DRY]
+    if o[O_WET]:
+        st = p[P_RHO_P] * p[P_DP] * max(speed, 1e-12) / (9.0 * p[P_MU_F])
+        e *= math.exp(-35.0 / st)
+    return e, damping_for(e, o[O_CLIPPED] == 1)
 
 
 @njit(cache=True)
@@ -176,6 +182,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
     """Integrate from t = 0 to t_end; dense-output samples at ``t_out`` into ``samples``, contact
     records into ``events``. Returns (status code, number of events, final time)."""
     n = N_STATE
+    p = p.copy()  # the wet contact model resets the dashpot constant at each impact
     y = y0.copy()
     ynew = np.empty(n)
     ystage = np.empty(n)
@@ -283,6 +290,8 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
             tc, h_contact = hertz_step(p, o, vn)
             ev = events[n_ev]
             ev[:] = np.nan
+            ev[E_RESTITUTION], p[P_CN] = impact_damping(p, o, vn)
+            ev[E_H_MAX] = 0.0
             ev[E_T_START] = ts
             ev[E_VN_IN] = vn
             ev[E_VT_IN] = vt
@@ -308,6 +317,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
         if touching and in_phase:
             ev = events[n_ev - 1]
             ev[E_STEPS] += 1.0
+            ev[E_H_MAX] = max(ev[E_H_MAX], theta_cut * h)
             ev[E_MAX_OVERLAP] = max(ev[E_MAX_OVERLAP], d_new)
             if d_new > p[P_MAX_OVERLAP]:
                 code = status.WALL_PENETRATION

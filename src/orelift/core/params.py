@@ -24,16 +24,19 @@ GRAVITY = 9.81
     P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-    P_K, P_KF1, P_KF2,
-) = range(29)
-N_PARAMS = 29
+    P_K, P_KF1, P_KF2, P_E_DRY,
+) = range(30)
+N_PARAMS = 30
 
 # integer options
 (
     O_DRAG_LAW, O_PROFILE, O_MOTION, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
-    O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS,
-) = range(13)
-N_OPTIONS = 13
+    O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
+) = range(15)
+N_OPTIONS = 15
+
+DOMAIN_RISER = 0
+DOMAIN_PLANE_WALL = 1
 
 # force terms reported in the time series
 TERMS = ("drag", "lift", "pressure_gradient", "added_mass", "gravity_buoyancy", "contact")
@@ -117,8 +120,9 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     p[P_H_CONTACT_FIXED] = sv.paper_contact_step
     p[P_CONTACT_MARGIN] = sv.paper_contact_margin * pt.diameter if paper else 0.0
     p[P_MAX_OVERLAP] = sv.max_overlap * pt.diameter
-    lam = case.lam
+    lam = case.lam if case.domain == "riser" else 0.0  # no drag wall factor over a plane wall
     p[P_K], p[P_KF1], p[P_KF2] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
+    p[P_E_DRY] = case.contact.restitution
 
     o = np.zeros(N_OPTIONS, dtype=np.int64)
     o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]
@@ -134,6 +138,8 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     o[O_CLIPPED] = case.contact.normal_force == "clipped"
     o[O_FIXED_CONTACT_STEP] = paper
     o[O_MAX_STEPS] = sv.max_steps
+    o[O_DOMAIN] = DOMAIN_PLANE_WALL if case.domain == "plane_wall" else DOMAIN_RISER
+    o[O_WET] = case.contact.restitution_model == "wet_legendre2005"
     return p, o
 
 
@@ -141,6 +147,11 @@ def initial_state(case: Case) -> np.ndarray:
     """Release at the configured offset from the axis and velocity relative to the local fluid."""
     from orelift.physics.flow import axial_profile, riser_state
 
+    y0 = np.zeros(N_STATE)
+    if case.domain == "plane_wall":  # quiescent fluid: the release velocity is the velocity
+        y0[:3] = case.release.x, case.release.y, case.release.z
+        y0[3:6] = case.release.vx, case.release.vy, case.release.vz
+        return y0
     rs = case.riser
     xc, vc, _ = riser_state(
         _MOTION_CODES[rs.motion.kind], rs.motion.amplitude, rs.motion.frequency, rs.motion.phase, 0.0
@@ -150,9 +161,9 @@ def initial_state(case: Case) -> np.ndarray:
         _PROFILE_CODES[rs.profile], rs.axial_velocity, rs.diameter / 2, rs.profile_exponent,
         rs.axis_smoothing, r,
     )
-    y0 = np.zeros(N_STATE)
     y0[0] = xc + case.release.x
     y0[1] = case.release.y
+    y0[2] = case.release.z
     y0[3] = vc + case.release.vx
     y0[4] = case.release.vy
     y0[5] = uz + case.release.vz

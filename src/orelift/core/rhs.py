@@ -8,22 +8,20 @@ import numpy as np
 from numba import njit
 
 from orelift.core.params import (
-    O_ADDED_MASS, O_AM_PATH, O_CLIPPED, O_CONTACT, O_DRAG, O_DRAG_LAW, O_GRAVITY, O_LIFT, O_MOTION,
-    O_PRESSURE, O_PROFILE, P_AMP, P_CN, P_K, P_KF1, P_KF2, P_CT, P_DP, P_EPS, P_FREQ, P_G, P_KN, P_KT0, P_M_DAMP,
-    P_MU_C, P_MU_F, P_N, P_PHASE, P_RADIUS, P_RHO_F, P_RHO_P, P_U, T_ADDED_MASS, T_CONTACT,
-    T_DRAG, T_GRAVITY, T_LIFT, T_PRESSURE,
+    O_ADDED_MASS, O_AM_PATH, O_CLIPPED, O_CONTACT, O_DRAG, O_DRAG_LAW, O_GRAVITY, O_LIFT, O_PRESSURE,
+    P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2, P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F,
+    P_RHO_P, T_ADDED_MASS, T_CONTACT, T_DRAG, T_GRAVITY, T_LIFT, T_PRESSURE,
 )
+from orelift.core.geometry import fluid, wall
 from orelift.physics.contact import contact_force
 from orelift.physics.drag import drag_factor_walls
-from orelift.physics.flow import axial_profile, riser_state
 from orelift.physics.lift import saffman_mei_coefficient
 
 
 @njit(cache=True)
 def overlap(t, y, p, o):
-    """Overlap (20) with the riser wall: distance from the axis minus (R - R_p); > 0 in contact."""
-    xc, _, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
-    return math.hypot(y[0] - xc, y[1]) - (p[P_RADIUS] - 0.5 * p[P_DP])
+    """Overlap (20) with the wall; > 0 in contact."""
+    return wall(t, y, p, o)[0]
 
 
 @njit(cache=True)
@@ -39,15 +37,12 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
     vol = math.pi / 6.0 * dp * dp * dp
     m_p = p[P_RHO_P] * vol
 
-    xc, vcx, acx = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
-    dx = y[0] - xc
-    dy = y[1]
+    ux, uy, uz, dx, dy, g, lap, acx = fluid(t, y, p, o)
     r = math.hypot(dx, dy)
-    uz, g, lap = axial_profile(o[O_PROFILE], p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], r)
 
     # slip w = u - v and the fluid derivatives (MODEL.md section 1)
-    wx = vcx - y[3]
-    wy = -y[4]
+    wx = ux - y[3]
+    wy = uy - y[4]
     wz = uz - y[5]
     slip = math.sqrt(wx * wx + wy * wy + wz * wz)
     curlx = g * dy  # curl u = (du_z/dy, -du_z/dx, 0), du_z/dx = g dx
@@ -76,10 +71,10 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
     dydt[7] = 0.0
     dydt[8] = 0.0
     if o[O_CONTACT] and in_contact:
-        delta = r - (p[P_RADIUS] - 0.5 * dp)
+        delta, nx, ny, nz, vwx, vwy, vwz = wall(t, y, p, o)
         if delta > 0.0:
             fx, fy, fz, dydt[6], dydt[7], dydt[8], _ = contact_force(
-                delta, -dx / r, -dy / r, 0.0, y[3] - vcx, y[4], y[5], y[6], y[7], y[8],
+                delta, nx, ny, nz, y[3] - vwx, y[4] - vwy, y[5] - vwz, y[6], y[7], y[8],
                 p[P_KN], p[P_KT0], p[P_CN], p[P_CT], p[P_M_DAMP], p[P_MU_C], o[O_CLIPPED],
             )
             terms[T_CONTACT, 0] = fx
@@ -94,7 +89,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
         m_eff = m_p + 0.5 * rho * vol
         am = 0.5 * rho * vol
         if o[O_AM_PATH]:
-            az_fluid = g * ((y[3] - vcx) * dx + y[4] * dy)
+            az_fluid = g * ((y[3] - ux) * dx + (y[4] - uy) * dy)
     dydt[0] = y[3]
     dydt[1] = y[4]
     dydt[2] = y[5]

@@ -11,10 +11,13 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 TABLE = Path(__file__).with_name("clipped_damping.csv")
+_E, _C = np.loadtxt(TABLE, delimiter=",", skiprows=1).T.copy()
 
 
+@njit(cache=True)
 def closed_form_damping(e):
     """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model)."""
     if e >= 1.0:
@@ -73,12 +76,6 @@ def root_find_damping(e):
 
 
 
-@lru_cache(maxsize=1)
-def _table():
-    data = np.loadtxt(TABLE, delimiter=",", skiprows=1)
-    return data[:, 0], data[:, 1]
-
-
 @lru_cache(maxsize=256)
 def damping_from_restitution(e, clipped):
     """Dimensionless dashpot constant C_n of eq. (19) that makes a dry impact rebound with ``e``:
@@ -88,10 +85,20 @@ def damping_from_restitution(e, clipped):
         return 0.0
     if not clipped:
         return closed_form_damping(e)
-    es, cs = _table()
-    if e < es[0]:
+    if e < _E[0]:
         return root_find_damping(e)
-    return float(np.interp(e, es, cs))
+    return float(np.interp(e, _E, _C))
+
+
+@njit(cache=True)
+def damping_for(e, clipped):
+    """Compiled look-up for impacts decided inside the kernel (wet model): the closed form, or the
+    clipped table (clamped to its lowest e, 0.02)."""
+    if e >= 1.0:
+        return 0.0
+    if not clipped:
+        return closed_form_damping(e)
+    return np.interp(e, _E, _C)
 
 
 def build_table(path=TABLE, step=1e-3, lowest=0.02):

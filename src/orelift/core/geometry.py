@@ -1,0 +1,44 @@
+"""Where the wall and the fluid are: the riser (MODEL.md section 1) or a plane wall under the
+particle in quiescent fluid (the impact benchmarks and the Gondret experiment, VERIFY.md 2-3)."""
+
+import math
+
+from numba import njit
+
+from orelift.core.params import (
+    DOMAIN_PLANE_WALL, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_DP, P_EPS, P_FREQ, P_N, P_PHASE,
+    P_RADIUS, P_U,
+)
+from orelift.physics.flow import axial_profile, riser_state
+
+
+@njit(cache=True)
+def wall(t, y, p, o):
+    """Overlap delta (20) (> 0 in contact), unit normal n pointing from the wall into the fluid
+    (from the particle centre towards the riser axis, (16)), and the wall velocity.
+
+    Returns (delta, nx, ny, nz, wall_vx, wall_vy, wall_vz)."""
+    if o[O_DOMAIN] == DOMAIN_PLANE_WALL:  # wall z = 0, particle above it
+        return 0.5 * p[P_DP] - y[2], 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
+    xc, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    dx = y[0] - xc
+    dy = y[1]
+    r = math.hypot(dx, dy)
+    delta = r - (p[P_RADIUS] - 0.5 * p[P_DP])
+    if r == 0.0:
+        return delta, 1.0, 0.0, 0.0, vcx, 0.0, 0.0
+    return delta, -dx / r, -dy / r, 0.0, vcx, 0.0, 0.0
+
+
+@njit(cache=True)
+def fluid(t, y, p, o):
+    """Undisturbed fluid at the particle centre: velocity (ux, uy, uz), the offset (dx, dy) from
+    the axis, g = u_z'(r)/r (so grad u_z = g (dx, dy, 0)), the Laplacian of u_z, and the fluid
+    acceleration Du/Dt = (ax, 0, 0) (MODEL.md section 1). Quiescent in the plane-wall domain."""
+    if o[O_DOMAIN] == DOMAIN_PLANE_WALL:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    xc, vcx, acx = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    dx = y[0] - xc
+    dy = y[1]
+    uz, g, lap = axial_profile(o[O_PROFILE], p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], math.hypot(dx, dy))
+    return vcx, 0.0, uz, dx, dy, g, lap, acx
