@@ -129,9 +129,3 @@ def test_run_writes_outputs_and_json(tmp_path):
     res = runner.invoke(app, args)
     assert res.exit_code == 2 and "--force" in res.output
     assert runner.invoke(app, [*args, "--force"]).exit_code == 0
-
-
-def test_history_force_is_a_clear_placeholder(tmp_path):
-    res = runner.invoke(app, ["run", "--set", "forces.history=true", "--out", str(tmp_path / "o")])
-    assert res.exit_code == 2 and "not implemented" in res.output
-    assert tomllib.loads(to_toml(Case()))["forces"]["history"] is False

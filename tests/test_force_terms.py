@@ -11,6 +11,7 @@ from orelift.core.params import (
 from orelift.core.rhs import force_terms
 from orelift.physics.drag import drag_coefficient
 from orelift.physics.flow import axial_profile
+from orelift.physics.history import N_HS
 from orelift.physics.lift import saffman_mei_coefficient
 
 T = 0.3
@@ -20,7 +21,7 @@ def evaluate(case, y, in_contact=False):
     p, o = pack(case)
     terms = np.zeros((N_TERMS, 3))
     dydt = np.zeros(N_STATE)
-    force_terms(T, y, p, o, in_contact, terms, dydt)
+    force_terms(T, y, p, o, in_contact, terms, dydt, np.zeros((0, 5)), np.zeros(N_HS))
     return terms, dydt
 
 

@@ -50,7 +50,9 @@ class Riser(_Section):
     """Rigid straight pipe with an axial flow profile that translates with the pipe."""
 
     diameter: Positive = Field(0.1, description="inner diameter D [m]")
-    axial_velocity: Positive = Field(1.0, description="axial flow velocity on the axis U [m/s]")
+    axial_velocity: NonNegative = Field(
+        1.0, description="axial flow velocity on the axis U [m/s] (> 0 in the riser domain)"
+    )
     profile: Literal["power_law", "poiseuille"] = Field(
         "power_law", description="axial profile: U(1-r/R)^(1/n) (eq. 29) or U(1-r^2/R^2)"
     )
@@ -127,7 +129,10 @@ class Forces(_Section):
         "material", description="fluid acceleration in F_AM: Du/Dt (default) or du/dt along the path"
     )
     pressure_gradient: bool = True
-    history: bool = Field(False, description="Basset history force (not yet implemented)")
+    history: bool = Field(False, description="Basset history force (off for the riser studies, as the paper)")
+    history_coefficient: Literal["basset", "michaelides_roig"] = Field(
+        "basset", description="C_H: 6 (classic Basset) or the correlation (11) with St the acceleration number"
+    )
     gravity: bool = Field(True, description="gravity and buoyancy (rho_p - rho_f) V g")
 
 
@@ -182,11 +187,12 @@ class Run(_Section):
 class Case(_Section):
     """One complete simulation case."""
 
-    domain: Literal["riser", "plane_wall"] = Field(
+    domain: Literal["riser", "plane_wall", "unbounded"] = Field(
         "riser",
         description="'riser': the vibrating pipe of the paper; 'plane_wall': a horizontal wall at "
-        "z = 0 under the particle in quiescent fluid (impact benchmarks, Gondret experiment); its "
-        "material is riser.youngs_modulus and riser.poisson_ratio",
+        "z = 0 under the particle in quiescent fluid (impact benchmarks, Gondret experiment; its "
+        "material is riser.youngs_modulus and riser.poisson_ratio); 'unbounded': no wall, uniform "
+        "fluid velocity u(t) = (riser velocity of riser.motion, 0, riser.axial_velocity)",
     )
     fluid: Fluid = Field(default_factory=Fluid)
     riser: Riser = Field(default_factory=Riser)
@@ -200,6 +206,12 @@ class Case(_Section):
     @model_validator(mode="after")
     def _geometry(self) -> "Case":
         d, D = self.particle.diameter, self.riser.diameter
+        if self.domain == "riser" and self.riser.axial_velocity <= 0:
+            raise ValueError(
+                f"riser.axial_velocity = {self.riser.axial_velocity:g} m/s must be > 0 in the riser domain"
+            )
+        if self.domain == "unbounded":
+            return self
         if self.domain == "riser" and d >= D:
             raise ValueError(
                 f"particle.diameter = {d:g} m must be smaller than riser.diameter = {D:g} m (d < D)"

@@ -19,7 +19,7 @@ from orelift.core import status
 from orelift.core.integrator import (
     E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
-from orelift.core.params import N_STATE, O_MOTION, initial_state, pack
+from orelift.core.params import N_SAMPLE, N_STATE, O_MOTION, history_table, initial_state, pack
 from orelift.core.rhs import force_history
 from orelift.physics.flow import riser_state
 from orelift.result import Result, build_dataset, events_table, step_warnings
@@ -62,29 +62,33 @@ class Prepared:
     y0: np.ndarray
     t_out: np.ndarray
     t_end: float
+    hist: np.ndarray
 
 
 def prepare(case: Case, window_only: bool = False) -> Prepared:
     p, o = pack(case)
-    return Prepared(case, p, o, initial_state(case), output_times(case, window_only), case.duration)
+    return Prepared(case, p, o, initial_state(case), output_times(case, window_only), case.duration,
+                    history_table(case))
 
 
-def merge_contact_states(t, states, events):
+def merge_contact_states(t, samples, events):
     """Insert the states at every contact start and end into the sampled series (sorted), so that
-    the extremes at the velocity jumps of a contact are in the series."""
+    the extremes at the velocity jumps of a contact are in the series; the history force there is
+    interpolated from the neighbouring samples."""
     extra_t, extra_y = [], []
     t_min = t[0] if len(t) else 0.0
     for ev in events:
         for col_t, col_y in ((E_T_START, E_Y_START), (E_T_END, E_Y_END)):
             if np.isfinite(ev[col_t]) and ev[col_t] >= t_min:
-                y = np.zeros(N_STATE)
+                y = np.zeros(N_SAMPLE)
                 y[:6] = ev[col_y:col_y + 6]
+                y[N_STATE:] = [np.interp(ev[col_t], t, samples[:, N_STATE + i]) for i in range(3)]
                 extra_t.append(ev[col_t])
                 extra_y.append(y)
     if not extra_t:
-        return t, states
+        return t, samples
     t_all = np.concatenate([t, extra_t])
-    y_all = np.vstack([states, np.array(extra_y)])
+    y_all = np.vstack([samples, np.array(extra_y)])
     order = np.argsort(t_all, kind="stable")
     return t_all[order], y_all[order]
 
@@ -109,7 +113,7 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
 
     metrics, drift, transient = None, math.nan, None
     name = status.NAMES[int(code)]
-    if code == status.OK and case.domain == "riser":
+    if code == status.OK and case.domain == "riser":  # the metrics (30)-(34) are the riser's
         series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 1],
                         vx=states[:, 3], vz=states[:, 5])
         metrics, drift = compute_metrics(
@@ -151,11 +155,12 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     """
     run = backend_function(backend)
     prep = prepare(case)
-    samples = np.full((len(prep.t_out), N_STATE), np.nan)
+    samples = np.full((len(prep.t_out), N_SAMPLE), np.nan)
     events = np.empty((event_capacity(case), N_EVENT_FIELDS))
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
     w0 = time.perf_counter()
-    code, n_ev, t_final = run(prep.y0, prep.t_end, prep.p, prep.o, prep.t_out, samples, events, counters)
+    code, n_ev, t_final = run(prep.y0, prep.t_end, prep.p, prep.o, prep.t_out, samples, events, counters,
+                              prep.hist)
     wall = time.perf_counter() - w0
     return finish(prep, code, n_ev, t_final, samples, events, counters, wall, backend)
 
@@ -180,8 +185,12 @@ def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
     t_out = np.full((n, n_out), np.inf)  # padding is never reached
     for i, pr in enumerate(preps):
         t_out[i, : len(pr.t_out)] = pr.t_out
-    samples = np.full((n, n_out, N_STATE), np.nan)
+    samples = np.full((n, n_out, N_SAMPLE), np.nan)
     events = np.empty((n, cap, N_EVENT_FIELDS))
+    n_modes = max(len(pr.hist) for pr in preps)
+    hist = np.zeros((n, n_modes, 5))  # zero-weight padding
+    for i, pr in enumerate(preps):
+        hist[i, : len(pr.hist)] = pr.hist
     counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
     codes = np.zeros(n, dtype=np.int64)
     n_evs = np.zeros(n, dtype=np.int64)
@@ -190,7 +199,7 @@ def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
     integrate_batch(
         np.array([pr.y0 for pr in preps]), np.array([pr.t_end for pr in preps]),
         np.array([pr.p for pr in preps]), np.array([pr.o for pr in preps]),
-        t_out, samples, events, counters, codes, n_evs, t_final,
+        t_out, samples, events, counters, hist, codes, n_evs, t_final,
     )
     wall = time.perf_counter() - w0
     return [

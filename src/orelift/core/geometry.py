@@ -1,12 +1,13 @@
-"""Where the wall and the fluid are: the riser (MODEL.md section 1) or a plane wall under the
-particle in quiescent fluid (the impact benchmarks and the Gondret experiment, VERIFY.md 2-3)."""
+"""Where the wall and the fluid are: the riser (MODEL.md section 1), a plane wall under the
+particle in quiescent fluid (the impact benchmarks and the Gondret experiment, VERIFY.md 2-3), or
+unbounded uniform flow (the exact solutions, VERIFY.md 1)."""
 
 import math
 
 from numba import njit
 
 from orelift.core.params import (
-    DOMAIN_PLANE_WALL, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_DP, P_EPS, P_FREQ, P_N, P_PHASE,
+    DOMAIN_PLANE_WALL, DOMAIN_UNBOUNDED, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_DP, P_EPS, P_FREQ, P_N, P_PHASE,
     P_RADIUS, P_U,
 )
 from orelift.physics.flow import axial_profile, riser_state
@@ -20,6 +21,8 @@ def wall(t, y, p, o):
     Returns (delta, nx, ny, nz, wall_vx, wall_vy, wall_vz)."""
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:  # wall z = 0, particle above it
         return 0.5 * p[P_DP] - y[2], 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
+    if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
+        return -math.inf, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
     xc, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
     dx = y[0] - xc
     dy = y[1]
@@ -38,6 +41,8 @@ def fluid(t, y, p, o):
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     xc, vcx, acx = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
+        return vcx, 0.0, p[P_U], 0.0, 0.0, 0.0, 0.0, acx
     dx = y[0] - xc
     dy = y[1]
     uz, g, lap = axial_profile(o[O_PROFILE], p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], math.hypot(dx, dy))

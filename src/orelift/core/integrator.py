@@ -15,12 +15,13 @@ from numba import njit
 from orelift.core import status
 from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
-    N_STATE, N_TERMS, O_ADDED_MASS, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
+    N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
     P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
     P_H_CONTACT_FIXED, P_H_FREE, P_MAX_OVERLAP, P_MU_F, P_RHO_F, P_RHO_P, P_RTOL,
 )
 from orelift.core.geometry import wall
-from orelift.core.rhs import force_terms, overlap
+from orelift.core.rhs import force_terms, overlap, slip_and_rate
+from orelift.physics.history import HS_G, HS_W, HS_W0, N_HS, commit
 from orelift.physics.restitution import damping_for
 
 # contact event record
@@ -39,12 +40,7 @@ N_COUNTERS = 4
 
 
 @njit(cache=True)
-def _rhs(t, y, p, o, in_contact, terms, out):
-    force_terms(t, y, p, o, in_contact, terms, out)
-
-
-@njit(cache=True)
-def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew):
+def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs):
     """One DP5(4) step from (t, y) with k[0] = f(t, y) given; fills k[1:7] and ynew, returns the
     unscaled error estimate in ystage."""
     n = y.shape[0]
@@ -57,12 +53,22 @@ def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew):
         if s == 6:
             for i in range(n):
                 ynew[i] = ystage[i]
-        _rhs(t + C[s] * h, ystage, p, o, in_contact, terms, k[s])
+        force_terms(t + C[s] * h, ystage, p, o, in_contact, terms, k[s], hist, hs)
     for i in range(n):
         acc = 0.0
         for s in range(7):
             acc += E[s] * k[s, i]
         ystage[i] = h * acc
+
+
+@njit(cache=True)
+def _sample(t, y, p, o, in_contact, terms, dydt, hist, hs, out):
+    """An output sample: the state, and the history force at that time (zero when it is off)."""
+    out[:N_STATE] = y
+    out[N_STATE:] = 0.0
+    if o[O_HISTORY]:
+        force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs)
+        out[N_STATE:] = terms[T_HISTORY]
 
 
 @njit(cache=True)
@@ -178,15 +184,19 @@ def hertz_step(p, o, speed):
 
 
 @njit(cache=True)
-def integrate(y0, t_end, p, o, t_out, samples, events, counters):
-    """Integrate from t = 0 to t_end; dense-output samples at ``t_out`` into ``samples``, contact
-    records into ``events``. Returns (status code, number of events, final time)."""
+def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist):
+    """Integrate from t = 0 to t_end; dense-output samples (state and history force) at ``t_out``
+    into ``samples``, contact records into ``events``. ``hist`` is the history-force mode table
+    (empty without it). Returns (status code, number of events, final time)."""
     n = N_STATE
     p = p.copy()  # the wet contact model resets the dashpot constant at each impact
+    hist = hist.copy()  # the history modes advance with every accepted step
+    hs = np.zeros(N_HS)
     y = y0.copy()
     ynew = np.empty(n)
     ystage = np.empty(n)
     buf = np.empty(n)
+    buf2 = np.empty(n)
     k = np.empty((7, n))
     terms = np.zeros((N_TERMS, 3))
     rtol, atol = p[P_RTOL], p[P_ATOL]
@@ -209,10 +219,15 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
     code = status.OK
     rejected = False
     d_cur = overlap(t, y, p, o)
-    _rhs(t, y, p, o, in_phase, terms, k[0])
+    w0, _ = slip_and_rate(t, y, k[0], p, o)
+    hs[HS_W0:HS_W0 + 3] = w0  # impulsive initial-slip term (MODEL.md 2)
+    hs[HS_W:HS_W + 3] = w0
+    force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
     counters[C_RHS] += 1
+    _, g0 = slip_and_rate(t, y, k[0], p, o)
+    hs[HS_G:HS_G + 3] = g0
     while i_out < t_out.shape[0] and t_out[i_out] <= t:
-        samples[i_out, :] = y
+        _sample(t, y, p, o, in_phase, terms, buf2, hist, hs, samples[i_out])
         i_out += 1
 
     while t < t_end:
@@ -227,7 +242,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
         else:
             h = min(h, h_free)
         h = min(h, t_end - t)
-        _dopri_step(t, y, h, k, p, o, in_phase, terms, ystage, ynew)
+        _dopri_step(t, y, h, k, p, o, in_phase, terms, ystage, ynew, hist, hs)
         counters[C_RHS] += 6
         err = _error_norm(ystage, y, ynew, rtol, atol)
         if not step_fixed and not err <= 1.0:
@@ -308,7 +323,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
         t_new = t + theta_cut * h
         while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
             dense(y, k, h, (t_out[i_out] - t) / h, buf)
-            samples[i_out, :] = buf
+            _sample(t_out[i_out], buf, p, o, in_phase, terms, buf2, hist, hs, samples[i_out])
             i_out += 1
         if theta_cut < 1.0:
             dense(y, k, h, theta_cut, ynew)
@@ -348,7 +363,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
                 h = p[P_H_CONTACT_FIXED]
             elif enter:
                 h = h_contact
-            _rhs(t, y, p, o, in_phase, terms, k[0])
+            force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
             counters[C_RHS] += 1
         else:
             for i in range(n):
@@ -357,5 +372,8 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters):
                 fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.2))
                 h *= min(fac, 1.0) if rejected else fac  # no growth right after a rejection
         rejected = False
+        if o[O_HISTORY]:  # the history is committed on accepted steps only
+            w_new, g_new = slip_and_rate(t, y, k[0], p, o)
+            commit(hist, hs, t, w_new, g_new)
 
     return code, n_ev, t

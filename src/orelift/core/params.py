@@ -32,19 +32,25 @@ N_PARAMS = 30
 (
     O_DRAG_LAW, O_PROFILE, O_MOTION, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
     O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
-) = range(15)
-N_OPTIONS = 15
+    O_HISTORY, O_CH_LAW,
+) = range(17)
+N_OPTIONS = 17
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
+DOMAIN_UNBOUNDED = 2
+CH_BASSET = 0
+CH_MICHAELIDES_ROIG = 1
 
 # force terms reported in the time series
-TERMS = ("drag", "lift", "pressure_gradient", "added_mass", "gravity_buoyancy", "contact")
-T_DRAG, T_LIFT, T_PRESSURE, T_ADDED_MASS, T_GRAVITY, T_CONTACT = range(6)
+TERMS = ("drag", "lift", "pressure_gradient", "added_mass", "gravity_buoyancy", "contact", "history")
+T_DRAG, T_LIFT, T_PRESSURE, T_ADDED_MASS, T_GRAVITY, T_CONTACT, T_HISTORY = range(7)
 N_TERMS = len(TERMS)
 
 # state vector: position (3), velocity (3), accumulated tangential contact displacement (3)
 N_STATE = 9
+# an output sample: the state and the history force at that time (3)
+N_SAMPLE = N_STATE + 3
 
 _DRAG_CODES = {"paper": DRAG_PAPER, "clift_gauvin": DRAG_CLIFT_GAUVIN, "stokes": DRAG_STOKES}
 _PROFILE_CODES = {"power_law": PROFILE_POWER_LAW, "poiseuille": PROFILE_POISEUILLE}
@@ -84,12 +90,18 @@ def contact_constants(case: Case) -> dict[str, float]:
     }
 
 
+def history_table(case: Case) -> np.ndarray:
+    """Exponential-mode table of the history kernel (empty when the history force is off),
+    accurate over [1e-13, 10] times the run length, so every case of a batch has the same size."""
+    from orelift.physics.history import exponential_modes
+
+    if not case.forces.history:
+        return np.zeros((0, 5))
+    return exponential_modes(1e-13 * case.duration, 10.0 * case.duration)
+
+
 def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     """(p, o) for the compiled kernel."""
-    if case.forces.history:
-        raise NotImplementedError(
-            "forces.history = true: the Basset history force is not implemented yet (issue #3)"
-        )
     c = contact_constants(case)
     fl, rs, pt, sv = case.fluid, case.riser, case.particle, case.solver
     paper = sv.mode == "paper"
@@ -120,7 +132,7 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     p[P_H_CONTACT_FIXED] = sv.paper_contact_step
     p[P_CONTACT_MARGIN] = sv.paper_contact_margin * pt.diameter if paper else 0.0
     p[P_MAX_OVERLAP] = sv.max_overlap * pt.diameter
-    lam = case.lam if case.domain == "riser" else 0.0  # no drag wall factor over a plane wall
+    lam = case.lam if case.domain == "riser" else 0.0  # no drag wall factor outside the riser
     p[P_K], p[P_KF1], p[P_KF2] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
     p[P_E_DRY] = case.contact.restitution
 
@@ -138,8 +150,10 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     o[O_CLIPPED] = case.contact.normal_force == "clipped"
     o[O_FIXED_CONTACT_STEP] = paper
     o[O_MAX_STEPS] = sv.max_steps
-    o[O_DOMAIN] = DOMAIN_PLANE_WALL if case.domain == "plane_wall" else DOMAIN_RISER
+    o[O_DOMAIN] = {"riser": DOMAIN_RISER, "plane_wall": DOMAIN_PLANE_WALL, "unbounded": DOMAIN_UNBOUNDED}[case.domain]
     o[O_WET] = case.contact.restitution_model == "wet_legendre2005"
+    o[O_HISTORY] = case.forces.history
+    o[O_CH_LAW] = CH_MICHAELIDES_ROIG if case.forces.history_coefficient == "michaelides_roig" else CH_BASSET
     return p, o
 
 
@@ -148,6 +162,12 @@ def initial_state(case: Case) -> np.ndarray:
     from orelift.physics.flow import axial_profile, riser_state
 
     y0 = np.zeros(N_STATE)
+    if case.domain == "unbounded":  # uniform flow u(t) = (u_cx(t), 0, U)
+        _, vc, _ = riser_state(_MOTION_CODES[case.riser.motion.kind], case.riser.motion.amplitude,
+                               case.riser.motion.frequency, case.riser.motion.phase, 0.0)
+        y0[:3] = case.release.x, case.release.y, case.release.z
+        y0[3:6] = vc + case.release.vx, case.release.vy, case.riser.axial_velocity + case.release.vz
+        return y0
     if case.domain == "plane_wall":  # quiescent fluid: the release velocity is the velocity
         y0[:3] = case.release.x, case.release.y, case.release.z
         y0[3:6] = case.release.vx, case.release.vy, case.release.vz

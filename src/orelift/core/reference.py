@@ -12,22 +12,27 @@ from scipy.integrate import solve_ivp
 from orelift.core import integrator as ig
 from orelift.core import status
 from orelift.core.params import (
-    N_TERMS, O_CONTACT, O_FIXED_CONTACT_STEP, P_ATOL, P_CONTACT_MARGIN, P_H_CONTACT_FIXED, P_H_FREE,
+    N_STATE, N_TERMS, O_CONTACT, O_HISTORY, O_FIXED_CONTACT_STEP, P_ATOL, P_CONTACT_MARGIN, P_H_CONTACT_FIXED, P_H_FREE,
     P_MAX_OVERLAP, P_RTOL,
 )
 from orelift.core.rhs import force_terms, overlap
+from orelift.physics.history import N_HS
 
 
-def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters):
-    """Same contract as the compiled ``integrate``: returns (status code, n_events, final time)."""
+def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist):
+    """Same contract as the compiled ``integrate``: returns (status code, n_events, final time).
+    The history force is not available here (its reference is the exact solutions)."""
+    if o[O_HISTORY]:
+        raise NotImplementedError("the scipy backend has no history force; use the compiled backend")
     terms = np.zeros((N_TERMS, 3))
+    no_hist, hs = np.zeros((0, 5)), np.zeros(N_HS)
     margin = p[P_CONTACT_MARGIN]
     fixed = bool(o[O_FIXED_CONTACT_STEP])
 
     def rhs(in_contact):
         def f(t, y):
             dydt = np.empty_like(y)
-            force_terms(t, y, p, o, in_contact, terms, dydt)
+            force_terms(t, y, p, o, in_contact, terms, dydt, no_hist, hs)
             return dydt
 
         return f
@@ -84,7 +89,8 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters):
             return status.STEP_SIZE_UNDERFLOW, n_ev, t
         t_seg = sol.t[-1]
         while i_out < len(t_out) and t_out[i_out] <= t_seg:
-            samples[i_out] = sol.sol(t_out[i_out])
+            samples[i_out, :N_STATE] = sol.sol(t_out[i_out])
+            samples[i_out, N_STATE:] = 0.0
             i_out += 1
 
         if in_phase and margin > 0.0:

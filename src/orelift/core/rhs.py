@@ -8,13 +8,15 @@ import numpy as np
 from numba import njit
 
 from orelift.core.params import (
-    O_ADDED_MASS, O_AM_PATH, O_CLIPPED, O_CONTACT, O_DRAG, O_DRAG_LAW, O_GRAVITY, O_LIFT, O_PRESSURE,
-    P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2, P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F,
-    P_RHO_P, T_ADDED_MASS, T_CONTACT, T_DRAG, T_GRAVITY, T_LIFT, T_PRESSURE,
+    CH_MICHAELIDES_ROIG, N_STATE, O_ADDED_MASS, O_AM_PATH, O_CH_LAW, O_CLIPPED, O_CONTACT, O_DRAG,
+    O_DRAG_LAW, O_GRAVITY, O_HISTORY, O_LIFT, O_PRESSURE, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
+    P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F, P_RHO_P, T_ADDED_MASS, T_CONTACT, T_DRAG,
+    T_GRAVITY, T_HISTORY, T_LIFT, T_PRESSURE,
 )
 from orelift.core.geometry import fluid, wall
 from orelift.physics.contact import contact_force
 from orelift.physics.drag import drag_factor_walls
+from orelift.physics.history import HS_G, HS_T0, HS_W0, N_HS, history_integral, michaelides_roig
 from orelift.physics.lift import saffman_mei_coefficient
 
 
@@ -25,13 +27,14 @@ def overlap(t, y, p, o):
 
 
 @njit(cache=True)
-def force_terms(t, y, p, o, in_contact, terms, dydt):
+def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     """Fill ``terms`` (one row per term of :data:`~orelift.core.params.TERMS`, in N) and the state
     derivative ``dydt``.
 
     The added-mass term's dv/dt is moved to the left (effective mass (rho_p + rho_f/2) V, eq. 2);
     its reported value is the full F_AM = -(rho_f V/2)(dv/dt - Du/Dt) at the resulting dv/dt.
-    The contact force acts only while ``in_contact`` and the overlap is positive.
+    The contact force acts only while ``in_contact`` and the overlap is positive. ``hist``/``hs``
+    are the history-force mode table and committed state (:mod:`orelift.physics.history`).
     """
     rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
     vol = math.pi / 6.0 * dp * dp * dp
@@ -66,6 +69,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
         terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
     if o[O_GRAVITY]:
         terms[T_GRAVITY, 2] = -(p[P_RHO_P] - rho) * vol * p[P_G]
+    if o[O_HISTORY]:
+        history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, terms[T_HISTORY])
 
     dydt[6] = 0.0
     dydt[7] = 0.0
@@ -104,11 +109,48 @@ def force_terms(t, y, p, o, in_contact, terms, dydt):
 
 
 @njit(cache=True)
-def force_history(ts, states, in_contact, p, o):
-    """Every force term (n, N_TERMS, 3) [N] at the sampled states, for output."""
+def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
+    """F_H = C_H (d^2/4) sqrt(pi rho_f mu_f) [I(t) + w(0)/sqrt(t)] into ``out`` (eq. 1 with the
+    initial-slip term of MODEL.md 2; C_H = 6 or the Michaelides-Roig correlation (11))."""
+    dp = p[P_DP]
+    ch = 6.0
+    if o[O_CH_LAW] == CH_MICHAELIDES_ROIG:
+        rate = math.sqrt(hs[HS_G] ** 2 + hs[HS_G + 1] ** 2 + hs[HS_G + 2] ** 2)
+        ch = michaelides_roig(re_p, slip, rate, dp)
+    k = ch * 0.25 * dp * dp * math.sqrt(math.pi * p[P_RHO_F] * p[P_MU_F])
+    w = np.empty(3)
+    w[0], w[1], w[2] = wx, wy, wz
+    integral = history_integral(hist, hs, t, w)
+    impulsive = 1.0 / math.sqrt(max(t - hs[HS_T0], 1e-300))
+    for i in range(3):
+        out[i] = k * (integral[i] + hs[HS_W0 + i] * impulsive)
+
+
+@njit(cache=True)
+def slip_and_rate(t, y, dydt, p, o):
+    """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (MODEL.md 1)."""
+    ux, uy, uz, dx, dy, g, _, acx = fluid(t, y, p, o)
+    w = np.empty(3)
+    rate = np.empty(3)
+    w[0], w[1], w[2] = ux - y[3], uy - y[4], uz - y[5]
+    rate[0] = acx - dydt[3]
+    rate[1] = -dydt[4]
+    rate[2] = g * ((y[3] - ux) * dx + (y[4] - uy) * dy) - dydt[5]
+    return w, rate
+
+
+@njit(cache=True)
+def force_history(ts, samples, in_contact, p, o):
+    """Every force term (n, N_TERMS, 3) [N] at the output samples, for output; the history force
+    is the one recorded with each sample during the integration."""
     n = ts.shape[0]
-    out = np.zeros((n, T_CONTACT + 1, 3))
-    dydt = np.empty(states.shape[1])
+    out = np.zeros((n, T_HISTORY + 1, 3))
+    dydt = np.empty(N_STATE)
+    no_hist = np.zeros((0, 5))
+    hs = np.zeros(N_HS)
+    o_free = o.copy()
+    o_free[O_HISTORY] = 0
     for i in range(n):
-        force_terms(ts[i], states[i], p, o, in_contact[i], out[i], dydt)
+        force_terms(ts[i], samples[i, :N_STATE], p, o_free, in_contact[i], out[i], dydt, no_hist, hs)
+        out[i, T_HISTORY, :] = samples[i, N_STATE:N_STATE + 3]
     return out
