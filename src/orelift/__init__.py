@@ -2,6 +2,10 @@
 
 __version__ = "0.1.0"
 
+from orelift._numba_cache import ensure_fresh  # noqa: E402
+
+ensure_fresh()
+
 from orelift.config import Case, ConfigError, load_case  # noqa: E402
 from orelift.simulate import simulate  # noqa: E402
 

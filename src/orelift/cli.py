@@ -175,7 +175,7 @@ def validate(
     from orelift.validation.run import validate as run_checks
 
     try:
-        checks = run_checks(only, out)
+        checks, tables = run_checks(only, out)
     except ValueError as exc:
         _fail(str(exc), debug)
     if json_out:
@@ -190,6 +190,13 @@ def validate(
             for c in (c for c in checks if c.name == name):
                 table.add_row(c.case, c.quantity, f"{c.expected:.6g}", f"{c.obtained:.6g}", f"{c.error:.2e}",
                               f"{c.tolerance:.2g} {c.mode}", "[green]PASS[/]" if c.passed else "[red]FAIL[/]")
+            console.print(table)
+        for name, rows in tables.items():
+            table = Table(title=name)
+            for col in rows[0]:
+                table.add_column(col)
+            for row in rows:
+                table.add_row(*(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values()))
             console.print(table)
         n_fail = sum(not c.passed for c in checks)
         console.print(f"{len(checks) - n_fail} of {len(checks)} checks passed; validation.json and figures in {out}/")

@@ -252,7 +252,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist):
                 h *= max(0.2, 0.9 * err ** -0.2)
             counters[C_REJECTED] += 1
             rejected = True
-            if h < 1e-14 * max(1.0, t):
+            if t + h == t:  # the step no longer moves time: round-off
                 code = status.STEP_SIZE_UNDERFLOW
                 break
             continue

@@ -24,9 +24,9 @@ GRAVITY = 9.81
     P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-    P_K, P_KF1, P_KF2, P_E_DRY,
-) = range(30)
-N_PARAMS = 30
+    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR,
+) = range(31)
+N_PARAMS = 31
 
 # integer options
 (
@@ -135,6 +135,9 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     lam = case.lam if case.domain == "riser" else 0.0  # no drag wall factor outside the riser
     p[P_K], p[P_KF1], p[P_KF2] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
     p[P_E_DRY] = case.contact.restitution
+    # the impulsive initial-slip term w(0)/sqrt(t) is evaluated no closer to t = 0 than 1e-12 t_p,
+    # which changes the velocity by about (c/sqrt(pi)) 1e-6 of the initial slip
+    p[P_T_FLOOR] = 1e-12 * pt.density * pt.diameter ** 2 / (18.0 * fl.viscosity)
 
     o = np.zeros(N_OPTIONS, dtype=np.int64)
     o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]

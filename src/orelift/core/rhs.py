@@ -10,7 +10,7 @@ from numba import njit
 from orelift.core.params import (
     CH_MICHAELIDES_ROIG, N_STATE, O_ADDED_MASS, O_AM_PATH, O_CH_LAW, O_CLIPPED, O_CONTACT, O_DRAG,
     O_DRAG_LAW, O_GRAVITY, O_HISTORY, O_LIFT, O_PRESSURE, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
-    P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F, P_RHO_P, T_ADDED_MASS, T_CONTACT, T_DRAG,
+    P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F, P_RHO_P, P_T_FLOOR, T_ADDED_MASS, T_CONTACT, T_DRAG,
     T_GRAVITY, T_HISTORY, T_LIFT, T_PRESSURE,
 )
 from orelift.core.geometry import fluid, wall
@@ -121,7 +121,7 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
     w = np.empty(3)
     w[0], w[1], w[2] = wx, wy, wz
     integral = history_integral(hist, hs, t, w)
-    impulsive = 1.0 / math.sqrt(max(t - hs[HS_T0], 1e-300))
+    impulsive = 1.0 / math.sqrt(max(t - hs[HS_T0], p[P_T_FLOOR]))
     for i in range(3):
         out[i] = k * (integral[i] + hs[HS_W0 + i] * impulsive)
 

@@ -36,3 +36,39 @@ def rebound_ratio(checks):
     ax.set_ylabel("rebound / impact normal speed")
     ax.legend()
     return fig
+
+
+def fig4(results: dict, t_p: float, u: float, exact_v):
+    """The paper's Fig. 4 analogue: v(t) for Omega = 1 and 10, numerical (markers) over the exact
+    transient (line), with the history force and without it."""
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, 2, figsize=(8.4, 3.2), constrained_layout=True)
+    for ax, omega in zip(axes, (1.0, 10.0)):
+        for hist, color in ((True, "C0"), (False, "C1")):
+            r = results[(omega, hist)]
+            t = r.dataset["time"].to_numpy() / t_p
+            v = r.dataset["particle_velocity"].sel(component="x").to_numpy() / u
+            m = t <= (20.0 if omega < 5 else 4.0)
+            step = max(1, int(m.sum() // 80))
+            ax.plot(t[m][::step], v[m][::step], "o", ms=3, mfc="none", color=color,
+                    label=f"orelift, {'with' if hist else 'without'} history")
+            if hist:
+                ax.plot(t[m], exact_v(t[m], omega), "k-", lw=1, label="exact (with history)")
+        ax.set_xlabel(r"$t/t_p$")
+        ax.set_ylabel(r"$v/U$")
+        ax.set_title(rf"$\Omega = 2\pi f t_p$ = {omega:g}")
+        ax.legend(fontsize=7)
+    return fig
+
+
+def convergence(rows):
+    """Error versus step (log-log) for the production method and the reference quadratures."""
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(5.0, 3.6), constrained_layout=True)
+    for method in dict.fromkeys(r["method"] for r in rows):
+        sel = [r for r in rows if r["method"] == method]
+        ax.loglog([r["h"] for r in sel], [r["error"] for r in sel], "o-", label=method)
+    ax.set_xlabel("step h (quadrature: units of t; solution: units of $t_p$)")
+    ax.set_ylabel("max error")
+    ax.legend(fontsize=6)
+    return fig

@@ -14,10 +14,21 @@ def _contact():
 
     checks, data = contact.run_all()
     return checks, {"contact_force_overlap": figures.force_overlap(data["loops"]),
-                    "contact_rebound_ratio": figures.rebound_ratio(checks)}
+                    "contact_rebound_ratio": figures.rebound_ratio(checks)}, {}
 
 
-GROUPS = {"contact": _contact}
+def _exact():
+    from orelift import exact as closed
+    from orelift.validation import exact, figures
+
+    checks, data = exact.run_all()
+    figs = {"fig4_oscillating_flow": figures.fig4(data["fig4"], exact.T_P, exact.U,
+                                                  lambda t, om: closed.transient_from_rest(t, om, exact.BETA)),
+            "history_convergence": figures.convergence(data["convergence"])}
+    return checks, figs, {"convergence": data["convergence"], "history_ratio": data["history_ratio"]}
+
+
+GROUPS = {"exact": _exact, "contact": _contact}
 
 
 def select(only: list[str] | None) -> list[str]:
@@ -30,20 +41,27 @@ def select(only: list[str] | None) -> list[str]:
     return [g for g in GROUPS if g in {o.split(".")[0] for o in only}]
 
 
-def validate(only: list[str] | None = None, out: Path | None = None) -> list[Check]:
-    """Run the selected groups; with ``out``, write figures and ``validation.json`` there."""
+def validate(only: list[str] | None = None, out: Path | None = None) -> tuple[list[Check], dict]:
+    """Run the selected groups; with ``out``, write figures, tables (CSV) and ``validation.json``.
+    Returns the checks and the tables (convergence, history/drag ratio)."""
     import matplotlib.pyplot as plt
+    import pandas as pd
 
     checks: list[Check] = []
+    tables: dict = {}
     for group in select(only):
-        rows, figs = GROUPS[group]()
+        rows, figs, extra = GROUPS[group]()
         checks += rows
+        tables.update(extra)
         for name, fig in figs.items():
             if out is not None:
                 (out / "figures").mkdir(parents=True, exist_ok=True)
                 write_atomic(out / "figures" / f"{name}.png", lambda tmp, fig=fig: fig.savefig(tmp, format="png", dpi=110))
             plt.close(fig)
     if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
         doc = [c.to_dict() for c in checks]
         write_atomic(out / "validation.json", lambda tmp: Path(tmp).write_text(json.dumps(doc, indent=2)))
-    return checks
+        for name, rows in tables.items():
+            write_atomic(out / f"{name}.csv", lambda tmp, rows=rows: pd.DataFrame(rows).to_csv(tmp, index=False))
+    return checks, tables
