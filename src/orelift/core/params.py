@@ -92,12 +92,12 @@ def contact_constants(case: Case) -> dict[str, float]:
 
 def history_table(case: Case) -> np.ndarray:
     """Exponential-mode table of the history kernel (empty when the history force is off),
-    accurate over [1e-13, 10] times the run length, so every case of a batch has the same size."""
+    accurate over [1e-11, 10] times the run length, so every case of a batch has the same size."""
     from orelift.physics.history import exponential_modes
 
     if not case.forces.history:
         return np.zeros((0, 5))
-    return exponential_modes(1e-13 * case.duration, 10.0 * case.duration)
+    return exponential_modes(1e-11 * case.duration, 10.0 * case.duration)
 
 
 def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:

@@ -118,12 +118,11 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
         rate = math.sqrt(hs[HS_G] ** 2 + hs[HS_G + 1] ** 2 + hs[HS_G + 2] ** 2)
         ch = michaelides_roig(re_p, slip, rate, dp)
     k = ch * 0.25 * dp * dp * math.sqrt(math.pi * p[P_RHO_F] * p[P_MU_F])
-    w = np.empty(3)
-    w[0], w[1], w[2] = wx, wy, wz
-    integral = history_integral(hist, hs, t, w)
+    ix, iy, iz = history_integral(hist, hs, t, wx, wy, wz)
     impulsive = 1.0 / math.sqrt(max(t - hs[HS_T0], p[P_T_FLOOR]))
-    for i in range(3):
-        out[i] = k * (integral[i] + hs[HS_W0 + i] * impulsive)
+    out[0] = k * (ix + hs[HS_W0] * impulsive)
+    out[1] = k * (iy + hs[HS_W0 + 1] * impulsive)
+    out[2] = k * (iz + hs[HS_W0 + 2] * impulsive)
 
 
 @njit(cache=True)

@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-HIST_MODES_DY = 0.25  # trapezoidal step in y = ln p: kernel error ~exp(-pi^2/(2*0.25)) ~ 3e-9
+HIST_MODES_DY = 0.3  # trapezoidal step in y = ln p: kernel error ~exp(-pi^2/(2*0.3)) ~ 1e-7
 
 # scalar history state hs: committed time, start time, committed slip, its rate, initial slip
 HS_T, HS_T0 = 0, 1
@@ -69,7 +69,7 @@ def kernel_sum(table, s):
 @njit(cache=True)
 def _moments(lam):
     """E_k = int_0^1 exp(-lam (1 - x)) x^k dx for k = 0, 1, 2 (series for small lam)."""
-    if lam < 2.0:
+    if lam < 0.5:
         e0 = e1 = e2 = 0.0
         term0, term1, term2 = 1.0, 0.5, 1.0 / 3.0  # k!/(m+k+1)! (-lam)^m at m = 0
         for m in range(40):
@@ -82,7 +82,7 @@ def _moments(lam):
             if abs(term0) < 1e-18:
                 break
         return e0, e1, e2
-    em = math.exp(-lam)
+    em = math.exp(-lam) if lam < 50.0 else 0.0
     e0 = (1.0 - em) / lam
     e1 = (1.0 - e0) / lam
     e2 = (1.0 - 2.0 * e1) / lam
@@ -90,21 +90,26 @@ def _moments(lam):
 
 
 @njit(cache=True)
-def history_integral(table, hs, t, w):
-    """I(t) for the slip ``w`` (3) at time t >= t_n: decayed committed modes plus the exact local part."""
+def history_integral(table, hs, t, wx, wy, wz):
+    """I(t) (3 components) for the slip (wx, wy, wz) at time t >= t_n: decayed committed modes
+    plus the exact local part."""
     big_h = t - hs[HS_T]
-    out = np.zeros(3)
+    ix = iy = iz = 0.0
     for j in range(table.shape[0]):
-        f = table[j, H_WEIGHT] * math.exp(-table[j, H_RATE] * big_h)
-        for i in range(3):
-            out[i] += f * table[j, H_Z + i]
+        x = table[j, H_RATE] * big_h
+        if x > 50.0:  # rates increase along the table: the remaining modes have decayed away
+            break
+        f = table[j, H_WEIGHT] * math.exp(-x)
+        ix += f * table[j, H_Z]
+        iy += f * table[j, H_Z + 1]
+        iz += f * table[j, H_Z + 2]
     if big_h > 0.0:
         root = math.sqrt(big_h)
-        for i in range(3):
-            g = hs[HS_G + i]
-            q = w[i] - hs[HS_W + i] - g * big_h
-            out[i] += 2.0 * g * root + (8.0 / 3.0) * q / root
-    return out
+        gx, gy, gz = hs[HS_G], hs[HS_G + 1], hs[HS_G + 2]
+        ix += 2.0 * gx * root + (8.0 / 3.0) * (wx - hs[HS_W] - gx * big_h) / root
+        iy += 2.0 * gy * root + (8.0 / 3.0) * (wy - hs[HS_W + 1] - gy * big_h) / root
+        iz += 2.0 * gz * root + (8.0 / 3.0) * (wz - hs[HS_W + 2] - gz * big_h) / root
+    return ix, iy, iz
 
 
 @njit(cache=True)
@@ -114,18 +119,24 @@ def commit(table, hs, t_new, w_new, g_new):
     h = t_new - hs[HS_T]
     if h <= 0.0:
         return
+    # w'(s) = g_n + 2 c2 s + 3 c3 s^2 per component
+    b0 = np.empty(3)
+    b1 = np.empty(3)
+    b2 = np.empty(3)
     for i in range(3):
         wn, gn, g1 = hs[HS_W + i], hs[HS_G + i], g_new[i]
         slope = (w_new[i] - wn) / h
-        c2 = (3.0 * slope - 2.0 * gn - g1) / h
-        c3 = (gn + g1 - 2.0 * slope) / (h * h)
-        for j in range(table.shape[0]):
-            lam = table[j, H_RATE] * h
-            e0, e1, e2 = _moments(lam)
-            table[j, H_Z + i] = math.exp(-lam) * table[j, H_Z + i] + h * (
-                gn * e0 + 2.0 * c2 * h * e1 + 3.0 * c3 * h * h * e2)
+        b0[i] = h * gn
+        b1[i] = 2.0 * (3.0 * slope - 2.0 * gn - g1) * h  # h * 2 c2 h
+        b2[i] = 3.0 * (gn + g1 - 2.0 * slope) * h  # h * 3 c3 h^2
         hs[HS_W + i] = w_new[i]
         hs[HS_G + i] = g_new[i]
+    for j in range(table.shape[0]):
+        lam = table[j, H_RATE] * h
+        e0, e1, e2 = _moments(lam)
+        decay = math.exp(-lam) if lam < 50.0 else 0.0
+        for i in range(3):
+            table[j, H_Z + i] = decay * table[j, H_Z + i] + b0[i] * e0 + b1[i] * e1 + b2[i] * e2
     hs[HS_T] = t_new
 
 

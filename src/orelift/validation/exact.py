@@ -107,8 +107,8 @@ def production_quadrature(h, t_end=10.0, stage=0.5):
     for k in range(int(round(t_end / h))):
         t1 = (k + 1) * h
         tm = t + stage * h
-        worst = max(worst, abs(H.history_integral(table, hs, tm, np.full(3, 1 - math.cos(tm)))[0]
-                              - exact.sine_history_integral(tm)))
+        wm = 1 - math.cos(tm)
+        worst = max(worst, abs(H.history_integral(table, hs, tm, wm, wm, wm)[0] - exact.sine_history_integral(tm)))
         H.commit(table, hs, t1, np.full(3, 1 - math.cos(t1)), np.full(3, math.sin(t1)))
         t = t1
     return worst
@@ -133,7 +133,8 @@ def quadrature() -> tuple[list[Check], list[dict]]:
         for k in range(int(round(t / h))):
             t1 = (k + 1) * h
             H.commit(modes, hs, t1, np.full(3, 1 - math.cos(t1)), np.full(3, math.sin(t1)))
-        got = H.history_integral(modes, hs, t, np.full(3, 1 - math.cos(t)))[0]
+        w = 1 - math.cos(t)
+        got = H.history_integral(modes, hs, t, w, w, w)[0]
         checks.append(Check("quadrature", f"int_0^t sin/sqrt(t - tau), t = {t:g}, h = 0.01", "value",
                             float(exact.sine_history_integral(t)), float(got), 1e-6))
     steps = [0.2, 0.1, 0.05, 0.025]
