@@ -88,6 +88,12 @@ class Release(_Section):
     vx: Finite = Field(0.0, description="x velocity relative to the local fluid at t = 0 [m/s]")
     vy: Finite = Field(0.0, description="y velocity relative to the local fluid at t = 0 [m/s]")
     vz: Finite = Field(0.0, description="z velocity relative to the local fluid at t = 0 [m/s]")
+    slip_history: Literal["impulsive", "steady"] = Field(
+        "impulsive",
+        description="history force of the initial slip: 'impulsive' (the slip starts at t = 0: the "
+        "w(0)/sqrt(t) term, MODEL.md 2) or 'steady' (the slip was constant before t = 0, e.g. a "
+        "particle released at its terminal velocity: no such term)",
+    )
 
 
 class Contact(_Section):

@@ -15,7 +15,7 @@ from numba import njit
 from orelift.core import status
 from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
-    N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
+    N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
     P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
     P_H_CONTACT_FIXED, P_H_FREE, P_MAX_OVERLAP, P_MU_F, P_RHO_F, P_RHO_P, P_RTOL,
 )
@@ -220,7 +220,8 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist):
     rejected = False
     d_cur = overlap(t, y, p, o)
     w0, _ = slip_and_rate(t, y, k[0], p, o)
-    hs[HS_W0:HS_W0 + 3] = w0  # impulsive initial-slip term (MODEL.md 2)
+    if o[O_IMPULSIVE]:
+        hs[HS_W0:HS_W0 + 3] = w0  # impulsive initial-slip term (MODEL.md 2)
     hs[HS_W:HS_W + 3] = w0
     force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
     counters[C_RHS] += 1

@@ -32,9 +32,9 @@ N_PARAMS = 31
 (
     O_DRAG_LAW, O_PROFILE, O_MOTION, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
     O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
-    O_HISTORY, O_CH_LAW,
-) = range(17)
-N_OPTIONS = 17
+    O_HISTORY, O_CH_LAW, O_IMPULSIVE,
+) = range(18)
+N_OPTIONS = 18
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
@@ -156,6 +156,7 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     o[O_DOMAIN] = {"riser": DOMAIN_RISER, "plane_wall": DOMAIN_PLANE_WALL, "unbounded": DOMAIN_UNBOUNDED}[case.domain]
     o[O_WET] = case.contact.restitution_model == "wet_legendre2005"
     o[O_HISTORY] = case.forces.history
+    o[O_IMPULSIVE] = case.release.slip_history == "impulsive"
     o[O_CH_LAW] = CH_MICHAELIDES_ROIG if case.forces.history_coefficient == "michaelides_roig" else CH_BASSET
     return p, o
 

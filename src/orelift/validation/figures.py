@@ -72,3 +72,25 @@ def convergence(rows):
     ax.set_ylabel("max error")
     ax.legend(fontsize=6)
     return fig
+
+
+def fig5(data: dict):
+    """The paper's Fig. 5 analogue: gap and vertical velocity versus time, simulation over the
+    Gondret et al. (2002) record (St = 152)."""
+    r = data["result"]
+    t = r.dataset["time"].to_numpy() + data["t0"]
+    z = r.dataset["particle_position"].sel(component="z").to_numpy() - 0.5 * r.case.particle.diameter
+    vz = r.dataset["particle_velocity"].sel(component="z").to_numpy()
+    with plt.rc_context(STYLE):
+        fig, (a, b) = plt.subplots(2, 1, figsize=(5.6, 5.0), sharex=True, constrained_layout=True)
+    a.plot(data["t_exp"], data["gap_exp"] * 1e3, "o", ms=3, mfc="none", color="k", label="Gondret et al. (2002)")
+    a.plot(t, z * 1e3, "C0-", label="orelift")
+    a.set_ylabel("gap [mm]")
+    a.legend()
+    b.plot(data["t_exp"], data["v_exp"], "o", ms=3, mfc="none", color="k", label="from the data (central differences)")
+    b.plot(t, vz, "C0-", label="orelift")
+    b.set_xlabel("t [s]")
+    b.set_ylabel(r"$v_z$ [m/s]")
+    b.legend()
+    a.set_title("steel sphere in silicone oil RV10, St = 152")
+    return fig

@@ -28,7 +28,14 @@ def _exact():
     return checks, figs, {"convergence": data["convergence"], "history_ratio": data["history_ratio"]}
 
 
-GROUPS = {"exact": _exact, "contact": _contact}
+def _gondret():
+    from orelift.validation import figures, gondret
+
+    checks, data = gondret.run()
+    return checks, {"fig5_gondret": figures.fig5(data)}, {"gondret_bounces": data["table"]}
+
+
+GROUPS = {"exact": _exact, "contact": _contact, "gondret": _gondret}
 
 
 def select(only: list[str] | None) -> list[str]:
