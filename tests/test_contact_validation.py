@@ -80,3 +80,19 @@ def test_validate_command_contact_group(tmp_path):
     assert json.loads((tmp_path / "validation.json").read_text())[0]["name"] == doc[0]["name"]
     assert (tmp_path / "figures" / "contact_force_overlap.png").exists()
     assert CliRunner().invoke(app, ["validate", "--only", "nope"]).exit_code == 2
+
+
+def test_gondret_first_bounces():
+    """St = 152: first two rebound velocities within 5 % of the data-derived values and the first
+    apex within 10 % (the third bounce is 19 % slow, reported by `orelift validate`)."""
+    from orelift.validation import gondret
+
+    checks, data = gondret.run()
+    by_case = {(c.case, c.quantity.split(" [")[0]): c for c in checks}
+    assert by_case[("bounce 1", "rebound velocity")].passed
+    assert by_case[("bounce 2", "rebound velocity")].passed
+    assert by_case[("bounce 1", "apex height")].passed
+    assert len(data["table"]) == 3
+    # the wet model lowers e with every slower impact, with the same settings for every bounce
+    e = [row["restitution_used"] for row in data["table"]]
+    assert e[0] > e[1] > e[2]

@@ -103,10 +103,7 @@ def run(
     target = out / "result.nc"
     if target.exists() and not force:
         _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
-    try:
-        result = simulate(case)
-    except NotImplementedError as exc:
-        _fail(str(exc), debug)
+    result = simulate(case)
     summary = result.summary()
     result.to_netcdf(target)
     write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
