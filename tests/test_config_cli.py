@@ -112,7 +112,7 @@ def test_run_writes_outputs_and_json(tmp_path):
     res = runner.invoke(app, args)
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
-    assert set(doc) == {"status", "metrics", "config", "timing"}
+    assert {"status", "metrics", "config", "timing"} <= set(doc) and doc["failure"] is None
     assert set(doc["metrics"]) == {"xr_am_over_D", "phase", "vpxre_am_over_U", "vpz_ave_over_U",
                                    "vpz_am_over_U", "collisions_per_period", "collision_phases"}
     assert doc["metrics"]["collisions_per_period"] == 2.0

@@ -81,6 +81,10 @@ def _print_table(result, out_dir: Path | None) -> None:
     )
     for w in result.warnings:
         err.print(f"warning: {w}", markup=False)
+    if result.failure:
+        f = result.failure
+        err.print(f"stopped at t = {f['time_s']:.6g} s: position {f['position_m']} m, velocity "
+                  f"{f['velocity_m_s']} m/s, wall overlap {f['wall_overlap_m']:.3g} m", markup=False)
     if out_dir is not None:
         console.print(f"results in {out_dir}/: result.nc, summary.json, time_histories.png")
 
@@ -110,7 +114,7 @@ def run(
     fig, _ = time_histories(result)
     write_atomic(out / "time_histories.png", lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
     if json_out:
-        keys = ("status", "metrics", "config", "timing")
+        keys = ("status", "metrics", "config", "timing", "explanation", "failure")
         sys.stdout.write(json.dumps({k: summary[k] for k in keys}) + "\n")
     else:
         _print_table(result, out)
@@ -166,11 +170,14 @@ def validate(
     only: Annotated[Optional[list[str]], typer.Option("--only", help="run only this check group (repeatable)")] = None,
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-validation"),
     json_out: Annotated[bool, typer.Option("--json", help="print the checks as one JSON list")] = False,
+    force: Annotated[bool, typer.Option("--force", help="overwrite results already in --out")] = False,
     debug: DebugOpt = False,
 ):
     """Verification and validation checks; exit status 1 if any check fails."""
     from orelift.validation.run import validate as run_checks
 
+    if (out / "validation.json").exists() and not force:
+        _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
     try:
         checks, tables = run_checks(only, out)
     except ValueError as exc:
@@ -207,5 +214,5 @@ def config_show(config: ConfigArg = None, set_: SetOpt = None, debug: DebugOpt =
     sys.stdout.write(to_toml(_case(config, set_, debug)))
 
 
-def main():  # pragma: no cover
+if __name__ == "__main__":
     app()

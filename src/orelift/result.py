@@ -110,6 +110,7 @@ class Result:
     transient_periods: int | None
     timing: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    failure: dict | None = None  # where a numerical failure stopped the run
 
     @property
     def ok(self) -> bool:
@@ -131,6 +132,7 @@ class Result:
             "config": self.case.model_dump(mode="json"),
             "timing": self.timing,
             "warnings": self.warnings,
+            "failure": self.failure,
             "orelift_version": __version__,
         }
 

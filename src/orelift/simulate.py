@@ -20,7 +20,7 @@ from orelift.core.integrator import (
     E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
 from orelift.core.params import N_SAMPLE, N_STATE, O_MOTION, history_table, initial_state, pack
-from orelift.core.rhs import force_history
+from orelift.core.rhs import force_history, overlap
 from orelift.physics.flow import riser_state
 from orelift.result import Result, build_dataset, events_table, step_warnings
 
@@ -101,7 +101,7 @@ def in_contact_mask(t, events):
     return mask
 
 
-def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall, backend,
+def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall, backend, y_final,
            keep_series: bool = True) -> Result:
     """Metrics, periodic-state check, Dataset and Result from the kernel's raw output."""
     case = prep.case
@@ -140,9 +140,14 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
         forces = force_history(t, states, contact_mask, prep.p, prep.o)
         ds = build_dataset(case, t, states, riser, forces, contact_mask, events)
     table = events_table(case, events)
+    failure = None
+    if code not in (status.OK,):
+        failure = {"time_s": float(t_final), "position_m": [float(v) for v in y_final[:3]],
+                   "velocity_m_s": [float(v) for v in y_final[3:6]],
+                   "wall_overlap_m": float(overlap(t_final, y_final, prep.p, prep.o))}
     return Result(case=case, status=name, t_final=float(t_final), dataset=ds, events=table,
                   metrics=metrics, settle_drift=float(drift), transient_periods=transient,
-                  timing=timing, warnings=step_warnings(table))
+                  timing=timing, warnings=step_warnings(table), failure=failure)
 
 
 def simulate(case: Case, backend: str = "compiled") -> Result:
@@ -158,11 +163,12 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     samples = np.full((len(prep.t_out), N_SAMPLE), np.nan)
     events = np.empty((event_capacity(case), N_EVENT_FIELDS))
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
+    y_final = np.zeros(N_STATE)
     w0 = time.perf_counter()
     code, n_ev, t_final = run(prep.y0, prep.t_end, prep.p, prep.o, prep.t_out, samples, events, counters,
-                              prep.hist)
+                              prep.hist, y_final)
     wall = time.perf_counter() - w0
-    return finish(prep, code, n_ev, t_final, samples, events, counters, wall, backend)
+    return finish(prep, code, n_ev, t_final, samples, events, counters, wall, backend, y_final)
 
 
 def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
@@ -193,17 +199,18 @@ def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
         hist[i, : len(pr.hist)] = pr.hist
     counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
     codes = np.zeros(n, dtype=np.int64)
+    y_final = np.zeros((n, N_STATE))
     n_evs = np.zeros(n, dtype=np.int64)
     t_final = np.zeros(n)
     w0 = time.perf_counter()
     integrate_batch(
         np.array([pr.y0 for pr in preps]), np.array([pr.t_end for pr in preps]),
         np.array([pr.p for pr in preps]), np.array([pr.o for pr in preps]),
-        t_out, samples, events, counters, hist, codes, n_evs, t_final,
+        t_out, samples, events, counters, hist, y_final, codes, n_evs, t_final,
     )
     wall = time.perf_counter() - w0
     return [
         finish(pr, codes[i], n_evs[i], t_final[i], samples[i, : len(pr.t_out)], events[i], counters[i],
-               wall, "compiled-batch", keep_series=not window_only)
+               wall, "compiled-batch", y_final[i], keep_series=not window_only)
         for i, pr in enumerate(preps)
     ]

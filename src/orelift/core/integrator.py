@@ -184,10 +184,11 @@ def hertz_step(p, o, speed):
 
 
 @njit(cache=True)
-def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist):
+def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
     """Integrate from t = 0 to t_end; dense-output samples (state and history force) at ``t_out``
-    into ``samples``, contact records into ``events``. ``hist`` is the history-force mode table
-    (empty without it). Returns (status code, number of events, final time)."""
+    into ``samples``, contact records into ``events``, the last state (where a failure stopped
+    the run) into ``y_final``. ``hist`` is the history-force mode table (empty without it).
+    Returns (status code, number of events, final time)."""
     n = N_STATE
     p = p.copy()  # the wet contact model resets the dashpot constant at each impact
     hist = hist.copy()  # the history modes advance with every accepted step
@@ -246,6 +247,13 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist):
         _dopri_step(t, y, h, k, p, o, in_phase, terms, ystage, ynew, hist, hs)
         counters[C_RHS] += 6
         err = _error_norm(ystage, y, ynew, rtol, atol)
+        has_nan = False
+        for i in range(n):
+            if math.isnan(ynew[i]):
+                has_nan = True
+        if has_nan:  # a NaN is not cured by smaller steps (an overflow may be: see below)
+            code = status.NON_FINITE
+            break
         if not step_fixed and not err <= 1.0:
             if not math.isfinite(err):
                 h *= 0.1
@@ -377,4 +385,5 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist):
             w_new, g_new = slip_and_rate(t, y, k[0], p, o)
             commit(hist, hs, t, w_new, g_new)
 
+    y_final[:] = ynew if code == status.NON_FINITE or code == status.WALL_PENETRATION else y
     return code, n_ev, t

@@ -19,7 +19,7 @@ from orelift.core.rhs import force_terms, overlap
 from orelift.physics.history import N_HS
 
 
-def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist):
+def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
     """Same contract as the compiled ``integrate``: returns (status code, n_events, final time).
     The history force is not available here (its reference is the exact solutions)."""
     if o[O_HISTORY]:
@@ -86,6 +86,7 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist)
         if in_phase:
             counters[ig.C_CONTACT_STEPS] += len(sol.t) - 1
         if sol.status == -1:
+            y_final[:] = sol.y[:, -1]
             return status.STEP_SIZE_UNDERFLOW, n_ev, t
         t_seg = sol.t[-1]
         while i_out < len(t_out) and t_out[i_out] <= t_seg:
@@ -108,9 +109,11 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist)
             ev[ig.E_STEPS] += np.count_nonzero(inside)
             ev[ig.E_MAX_OVERLAP] = max(ev[ig.E_MAX_OVERLAP], d.max(initial=0.0))
             if d.max(initial=0.0) > p[P_MAX_OVERLAP]:
+                y_final[:] = sol.y[:, -1]
                 return status.WALL_PENETRATION, n_ev, t_seg
 
         if sol.status != 1:  # reached t_end
+            y_final[:] = sol.y[:, -1]
             return status.OK, n_ev, t_seg
         if not in_phase:
             t, y = sol.t_events[0][0], sol.y_events[0][0].copy()

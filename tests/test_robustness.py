@@ -1,0 +1,185 @@
+"""Robustness: failure statuses, property-based input validation, determinism, interruption."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from orelift import simulate
+from orelift.cli import app
+from orelift.config import ConfigError, load_case
+from orelift.core import status
+from orelift.result import write_atomic
+
+runner = CliRunner()
+COLLIDE = ["--set", "riser.motion.frequency=1.5", "--set", "run.periods=21", "--set", "run.averaging_periods=20"]
+
+
+@pytest.mark.parametrize("sets, expected", [
+    (["--set", "solver.max_steps=10"], "max_steps"),
+    (["--set", "particle.youngs_modulus=1e3"], "wall_penetration"),
+    (["--set", "particle.youngs_modulus=1e35", "--set", "riser.youngs_modulus=1e35"], "step_size_underflow"),
+])
+def test_failure_status_reported_in_json_and_exit_code(tmp_path, sets, expected):
+    res = runner.invoke(app, ["run", *COLLIDE, *sets, "--out", str(tmp_path / "o"), "--json"])
+    assert res.exit_code == 1, res.output
+    doc = json.loads(res.stdout)
+    assert doc["status"] == expected and doc["metrics"] is None
+    assert doc["explanation"] == status.EXPLANATIONS[expected]
+    assert doc["failure"]["time_s"] >= 0 and len(doc["failure"]["position_m"]) == 3
+    if expected == "wall_penetration":
+        assert doc["failure"]["wall_overlap_m"] > 0.05 * 0.015
+    assert (tmp_path / "o" / "result.nc").exists()  # what was computed is kept, flagged
+
+
+def test_not_settled_is_a_status_not_an_average():
+    r = simulate(load_case(None, {"run.periods": 21}))
+    assert r.status == "not_settled" and r.settle_drift > r.case.run.settle_tolerance
+
+
+def test_non_finite_state_stops_with_status():
+    from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, integrate
+    from orelift.core.params import N_SAMPLE, N_STATE, P_MU_F, initial_state, pack
+
+    case = load_case(None, {"run.periods": 2, "run.averaging_periods": 1})
+    p, o = pack(case)
+    p[P_MU_F] = math.nan  # no valid configuration gets here: the guard is for the kernel itself
+    samples = np.full((10, N_SAMPLE), np.nan)
+    code, _, _ = integrate(initial_state(case), 2.0, p, o, np.linspace(0, 2, 10), samples,
+                           np.empty((10, N_EVENT_FIELDS)), np.zeros(N_COUNTERS, dtype=np.int64),
+                           np.zeros((0, 5)), np.zeros(N_STATE))
+    assert status.NAMES[code] == "non_finite"
+
+
+def test_extreme_parameters_finish():
+    """A/D = 10, f D/U = 1, lambda = 0.5, beta = 10: a documented status, within the step budget."""
+    r = simulate(load_case(None, {"riser.motion.amplitude": 1.0, "riser.motion.frequency": 10.0,
+                                  "particle.diameter": 0.05, "particle.density": 10000.0}))
+    assert r.status in status.NAMES.values()
+    assert r.timing["steps"] < r.case.solver.max_steps
+
+
+def test_results_are_bit_identical():
+    c = load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 21, "run.averaging_periods": 20})
+    a, b = simulate(c), simulate(c)
+    assert a.dataset["particle_velocity"].equals(b.dataset["particle_velocity"])
+    assert a.events.equals(b.events)
+
+
+def test_interrupted_write_leaves_nothing(tmp_path):
+    target = tmp_path / "result.nc"
+
+    def writer(tmp):
+        with open(tmp, "wb") as f:
+            f.write(b"partial")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_atomic(target, writer)
+    assert not list(tmp_path.iterdir())
+
+
+def test_killed_run_never_leaves_a_truncated_result(tmp_path):
+    """SIGKILL at several moments of `orelift run`: result.nc is either absent or complete."""
+    killed = 0
+    for delay in (0.5, 1.5, 2.2, 2.6, 3.0, 20.0):
+        out = tmp_path / f"k{delay}"
+        proc = subprocess.Popen([sys.executable, "-m", "orelift.cli", "run", "--out", str(out)],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            proc.wait(timeout=delay)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+            killed += 1
+        else:
+            assert proc.returncode == 0 and (out / "result.nc").exists()  # the unkilled run completes
+        target = out / "result.nc"
+        if target.exists():
+            with xr.open_dataset(target, engine="h5netcdf") as ds:
+                assert ds.sizes["time"] > 0 and "config_toml" in ds.attrs
+        leftovers = [f for f in out.glob("*") if not f.name.startswith(".")] if out.exists() else []
+        assert all(f.name in {"result.nc", "summary.json", "time_histories.png"} for f in leftovers)
+    assert killed >= 3  # most runs were interrupted mid-way
+
+
+# --- property-based input validation ---------------------------------------------------------
+
+POSITIVE_KEYS = ["fluid.density", "fluid.viscosity", "riser.diameter", "particle.diameter",
+                 "particle.density", "particle.youngs_modulus", "riser.youngs_modulus",
+                 "riser.motion.frequency", "run.periods"]
+BAD_VALUES = st.sampled_from([0.0, -1.0, -1e-9, math.nan, math.inf, -math.inf, "abc", [1, 2]])
+RANGED = {
+    "contact.restitution": st.one_of(st.floats(max_value=0.0, allow_nan=False), st.floats(min_value=1.0001, allow_nan=False, allow_infinity=False)),
+    "particle.poisson_ratio": st.one_of(st.floats(max_value=-1.0, allow_nan=False), st.floats(min_value=0.5, allow_nan=False, allow_infinity=False)),
+    "contact.friction": st.floats(max_value=-1e-12, allow_nan=False, allow_infinity=False),
+    "riser.motion.amplitude": st.floats(max_value=-1e-12, allow_nan=False, allow_infinity=False),
+}
+
+
+@settings(derandomize=True, max_examples=150, deadline=None)
+@given(st.sampled_from(POSITIVE_KEYS), BAD_VALUES)
+def test_invalid_positive_fields_are_rejected_by_name(key, value):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        load_case(None, {key: value})
+
+
+@settings(derandomize=True, max_examples=120, deadline=None)
+@given(st.sampled_from(sorted(RANGED)).flatmap(lambda k: st.tuples(st.just(k), RANGED[k])))
+def test_out_of_range_fields_are_rejected_by_name(pair):
+    key, value = pair
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        load_case(None, {key: value})
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(st.text(alphabet="abcdefghijklmnopqrstuvwxyz._", min_size=1, max_size=25))
+def test_unknown_keys_are_rejected(key):
+    from orelift.config import config_keys
+
+    if key in config_keys():
+        return
+    with pytest.raises(ConfigError, match="unknown key"):
+        load_case(None, {key: 1.0})
+
+
+VALID = st.fixed_dictionaries({
+    "fluid.density": st.floats(800.0, 1200.0),
+    "particle.density": st.floats(1100.0, 5000.0),
+    "particle.diameter": st.floats(0.003, 0.03),
+    "riser.motion.frequency": st.floats(0.3, 3.0),
+    "riser.motion.amplitude": st.floats(0.0, 0.3),
+    "contact.restitution": st.floats(0.05, 1.0),
+    "contact.friction": st.floats(0.0, 1.0),
+    "release.x": st.floats(-0.02, 0.02),
+    "forces.drag_law": st.sampled_from(["paper", "clift_gauvin"]),
+})
+
+
+@settings(derandomize=True, max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(VALID)
+def test_valid_configs_run_or_report_a_documented_status(over):
+    case = load_case(None, {**over, "run.periods": 3, "run.averaging_periods": 2, "run.samples_per_period": 64})
+    r = simulate(case)
+    assert r.status in status.NAMES.values()
+    if r.status in ("ok", "not_settled"):
+        assert all(np.isfinite(v) for k, v in r.metrics.items() if k != "collision_phases")
+    else:
+        assert r.failure is not None
+
+
+def test_validate_refuses_to_overwrite(tmp_path):
+    (tmp_path / "validation.json").write_text("[]")
+    res = runner.invoke(app, ["validate", "--only", "contact", "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "--force" in res.output
+    assert os.path.getsize(tmp_path / "validation.json") == 2
