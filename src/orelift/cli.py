@@ -166,6 +166,42 @@ def paper(
 
 
 @app.command()
+def sweep(
+    spec: Annotated[Path, typer.Argument(help="sweep specification (TOML)")],
+    out: Annotated[Path, typer.Option("--out", help="Zarr store to write")],
+    workers: Annotated[Optional[int], typer.Option("--workers", help="processes (default: all cores)")] = None,
+    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="'local' (dask LocalCluster) or a dask scheduler address")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="complete an interrupted sweep in --out")] = False,
+    debug: DebugOpt = False,
+):
+    """Run a parameter sweep into a resumable Zarr store (local processes or Dask)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from orelift import sweep as sw
+
+    if workers is not None and workers < 1:
+        _fail(f"--workers {workers}: must be at least 1", debug)
+    try:
+        spec_obj = sw.load_spec(spec)
+        with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                      TextColumn("{task.fields[failed]} failed"), TimeRemainingColumn(), console=err) as bar:
+
+            def progress(total, done):
+                task = bar.add_task("cases", total=total, completed=done, failed=0)
+
+                def advance(n, failed):
+                    bar.update(task, advance=n, failed=bar.tasks[task].fields["failed"] + failed)
+
+                return advance
+
+            ds = sw.run(spec_obj, out, workers=workers, scheduler=scheduler, resume=resume, progress=progress)
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    n_ok = int((ds["status"] == "ok").sum())
+    Console().print(f"{ds.sizes['case']} cases in {out} ({n_ok} ok); open with orelift.sweep.open('{out}')")
+
+
+@app.command()
 def validate(
     only: Annotated[Optional[list[str]], typer.Option("--only", help="run only this check group (repeatable)")] = None,
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-validation"),

@@ -1,0 +1,247 @@
+"""Parameter sweeps into a resumable Zarr store, on local processes or a Dask cluster.
+
+A sweep is a base configuration plus axes (dotted config keys, or the groups ``f_star`` = f D/U,
+``a_star`` = A/D, ``beta``, ``lambda``) combined as a product or zipped. Every case gets an id
+derived from its parameters. The store (Zarr v3, one ``case`` dimension) is laid out in full
+first; results are written chunk by chunk, each chunk's results before its ``done`` flags (Zarr
+writes every chunk file atomically), so a sweep killed at any moment resumes by rerunning exactly
+the chunks that are not done: no duplicates, no half-written entries.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import xarray as xr
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from orelift import __version__
+from orelift.config import Case, ConfigError, apply_overrides, make_case, to_toml
+
+GROUPS = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam"}
+METRICS = ("xr_am_over_D", "phase", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U",
+           "collisions_per_period")
+EVENT_SUMMARY = ("n_contacts", "max_impact_normal_speed", "mean_impact_normal_speed", "max_overlap",
+                 "mean_contact_duration")
+
+
+class Range(BaseModel):
+    """A range axis: ``num`` values from ``start`` to ``stop`` (log-spaced with ``log = true``)."""
+
+    model_config = ConfigDict(extra="forbid")
+    start: float = Field(allow_inf_nan=False)
+    stop: float = Field(allow_inf_nan=False)
+    num: int = Field(ge=1)
+    log: bool = False
+
+    def values(self) -> list[float]:
+        if self.log:
+            if self.start <= 0 or self.stop <= 0:
+                raise ValueError(f"log range needs positive start and stop, got {self.start}, {self.stop}")
+            return list(np.geomspace(self.start, self.stop, self.num))
+        return list(np.linspace(self.start, self.stop, self.num))
+
+
+class SweepSpec(BaseModel):
+    """The TOML sweep specification."""
+
+    model_config = ConfigDict(extra="forbid")
+    combine: Literal["product", "zip"] = "product"
+    base: dict[str, Any] = Field(default_factory=dict)
+    axes: dict[str, list[Any] | Range]
+    keep: list[Literal["metrics", "events"]] = Field(default_factory=lambda: ["metrics", "events"])
+    chunk: int = Field(100, ge=1, description="cases per task and per store chunk")
+
+    def axis_values(self) -> dict[str, list]:
+        return {k: (v.values() if isinstance(v, Range) else list(v)) for k, v in self.axes.items()}
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    try:
+        return SweepSpec.model_validate(tomllib.loads(Path(path).read_text()))
+    except FileNotFoundError:
+        raise ConfigError(f"sweep spec '{path}' does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"sweep spec '{path}' is not valid TOML: {exc}") from None
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        raise ConfigError(f"sweep spec {where}: {first['msg']}") from None
+
+
+def grid(spec: SweepSpec) -> list[dict]:
+    """Every case's axis values, in store order."""
+    values = spec.axis_values()
+    keys = list(values)
+    if spec.combine == "zip":
+        lengths = {len(v) for v in values.values()}
+        if len(lengths) > 1:
+            raise ConfigError(f"combine = 'zip' needs axes of one length, got {sorted(lengths)}")
+        rows = zip(*values.values())
+    else:
+        rows = itertools.product(*values.values())
+    return [dict(zip(keys, r)) for r in rows]
+
+
+def case_id(params: dict) -> str:
+    return hashlib.sha1(json.dumps(params, sort_keys=True, default=float).encode()).hexdigest()[:16]
+
+
+def build_case(spec: SweepSpec, params: dict) -> Case:
+    """Base, then the dotted-key axes, then the dimensionless groups."""
+    from orelift.studies import with_groups
+
+    dotted = {k: v for k, v in params.items() if k not in GROUPS}
+    case = make_case(apply_overrides({}, {**spec.base, **dotted}))
+    groups = {GROUPS[k]: v for k, v in params.items() if k in GROUPS}
+    return with_groups(case, **groups) if groups else case
+
+
+def validate_spec(spec: SweepSpec) -> list[dict]:
+    """Expand the grid and build every case once, so bad input fails before anything runs."""
+    rows = grid(spec)
+    unknown = [k for k in spec.axes if k not in GROUPS and "." not in k]
+    if unknown:
+        raise ConfigError(f"axis '{unknown[0]}': a dotted config key or one of {', '.join(GROUPS)}")
+    for row in rows:
+        build_case(spec, row)
+    return rows
+
+
+def run_chunk(spec_json: str, start: int, stop: int) -> dict:
+    """Worker task: run cases [start, stop) of the spec; returns plain arrays."""
+    import numba
+
+    from orelift.simulate import simulate_many
+
+    numba.set_num_threads(1)  # one process per core
+    spec = SweepSpec.model_validate_json(spec_json)
+    rows = grid(spec)[start:stop]
+    results = simulate_many([build_case(spec, r) for r in rows], keep="metrics")
+    out = {"start": start, "stop": stop, "status": [r.status for r in results]}
+    for m in METRICS:
+        out[m] = [np.nan if r.metrics is None else float(r.metrics[m]) for r in results]
+    out["settle_drift"] = [r.settle_drift for r in results]
+    out["steps"] = [r.timing["steps"] for r in results]
+    ev = [r.events for r in results]
+    out["n_contacts"] = [len(e) for e in ev]
+    out["max_impact_normal_speed"] = [e["impact_normal_speed"].max() if len(e) else np.nan for e in ev]
+    out["mean_impact_normal_speed"] = [e["impact_normal_speed"].mean() if len(e) else np.nan for e in ev]
+    out["max_overlap"] = [e["max_overlap"].max() if len(e) else np.nan for e in ev]
+    out["mean_contact_duration"] = [e["duration"].mean() if len(e) else np.nan for e in ev]
+    return out
+
+
+def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
+    n = len(rows)
+    data = {}
+    for key in spec.axes:
+        vals = [r[key] for r in rows]
+        data[key] = ("case", np.array(vals))
+    for m in (*METRICS, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
+        data[m] = ("case", np.full(n, np.nan))
+    data["steps"] = ("case", np.zeros(n, dtype=np.int64))
+    data["status"] = ("case", np.array(["pending"] * n, dtype=object))  # variable-length strings
+    data["done"] = ("case", np.zeros(n, dtype=bool))
+    ids = np.array([case_id(r) for r in rows], dtype=object)
+    ds = xr.Dataset(data, coords={"case": np.arange(n), "case_id": ("case", ids)})
+    ds.attrs.update({"spec_json": spec.model_dump_json(), "base_config_toml": to_toml(build_case(spec, {})),
+                     "orelift_version": __version__})
+    return ds
+
+
+def _write(store: Path, result: dict, keep_events: bool):
+    a, b = result["start"], result["stop"]
+    region = {"case": slice(a, b)}
+    names = [*METRICS, "settle_drift", "steps", "status", *(EVENT_SUMMARY if keep_events else ())]
+    part = xr.Dataset({k: ("case", np.asarray(result[k])) for k in names})
+    part["status"] = ("case", np.array(result["status"], dtype=object))
+    part.to_zarr(store, region=region, mode="r+", consolidated=False)
+    done = xr.Dataset({"done": ("case", np.ones(b - a, dtype=bool))})
+    done.to_zarr(store, region=region, mode="r+", consolidated=False)
+
+
+def open(store: str | Path) -> xr.Dataset:  # noqa: A001 - the public name asked for
+    """The sweep store as an xarray Dataset (``case`` dimension)."""
+    return xr.open_zarr(store, consolidated=False).load()
+
+
+def run(spec: SweepSpec, store: str | Path, workers: int | None = None, scheduler: str | None = None,
+        resume: bool = False, progress=None) -> xr.Dataset:
+    """Run (or resume) a sweep into ``store``; ``scheduler``: None (local processes), "local"
+    (a dask LocalCluster) or a dask scheduler address. ``progress(total, done)`` returns an
+    ``advance(n_cases, n_failed)`` callable."""
+    import os
+
+    store = Path(store)
+    rows = validate_spec(spec)
+    if store.exists() and not resume:
+        raise ConfigError(f"store {store} exists: pass --resume to complete it, or choose another path")
+    if not store.exists():
+        layout = _layout(spec, rows)
+        chunks = {name: {"chunks": (spec.chunk,)} for name in [*layout.data_vars, "case_id"]}
+        layout.to_zarr(store, mode="w-", consolidated=False, encoding=chunks)
+    existing = xr.open_zarr(store, consolidated=False)
+    if existing.attrs.get("spec_json") != spec.model_dump_json():
+        raise ConfigError(f"store {store} was made by a different sweep spec")
+    done = existing["done"].to_numpy()
+    chunks = [(a, min(a + spec.chunk, len(rows))) for a in range(0, len(rows), spec.chunk)
+              if not done[a:a + spec.chunk].all()]
+    advance = progress(len(rows), int(done.sum())) if progress else (lambda n, f: None)
+    spec_json = spec.model_dump_json()
+    keep_events = "events" in spec.keep
+    workers = workers or os.cpu_count() or 1
+
+    def handle(result):
+        _write(store, result, keep_events)
+        advance(result["stop"] - result["start"], sum(s not in ("ok", "not_settled") for s in result["status"]))
+
+    if scheduler is None:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+            for fut in as_completed([pool.submit(run_chunk, spec_json, a, b) for a, b in chunks]):
+                handle(fut.result())
+    else:
+        from dask.distributed import Client, LocalCluster, as_completed
+
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True) if scheduler == "local" else None
+        with Client(cluster if cluster else scheduler) as client:
+            futures = [client.submit(run_chunk, spec_json, a, b, pure=False) for a, b in chunks]
+            for fut in as_completed(futures):
+                handle(fut.result())
+        if cluster:
+            cluster.close()
+    return open(store)
+
+
+def regime_map(ds: xr.Dataset, metric: str, x: str, y: str, ax=None):
+    """2-D map of ``metric`` over axes ``x`` and ``y`` (product sweeps), the collision boundary
+    (collisions_per_period = 0.5) contoured."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    df = ds[[x, y, metric, "collisions_per_period"]].to_dataframe().reset_index(drop=True)
+    piv = df.pivot_table(index=y, columns=x, values=metric)
+    col = df.pivot_table(index=y, columns=x, values="collisions_per_period")
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5.2, 3.8), constrained_layout=True)
+    else:
+        fig = ax.figure
+    mesh = ax.pcolormesh(piv.columns, piv.index, piv.to_numpy(), shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label=metric)
+    if np.nanmax(col.to_numpy()) > 0 and min(col.shape) > 1:
+        ax.contour(col.columns, col.index, col.to_numpy(), levels=[0.5], colors="r", linestyles="--")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    return fig, ax
+
