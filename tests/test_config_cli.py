@@ -1,7 +1,6 @@
 """Configuration defaults, TOML round trip, --set, and bad input at the command line."""
 
 import json
-import tomllib
 
 import pytest
 import xarray as xr

@@ -96,6 +96,17 @@ def _last_periods(result, periods=2.0):
     return ds, m, (t[m] - (t[-1] - periods * T)) / T
 
 
+def _series(ds, var: str, case):
+    """A time series of ``var`` normalised by D (displacements) or U (velocities)."""
+    if var == "relative_displacement":
+        return ds["relative_displacement"].to_numpy() / case.riser.diameter
+    if var == "relative_lateral_velocity":
+        y = ds["relative_lateral_velocity"]
+    else:
+        y = ds["particle_velocity"].sel(component="x" if var == "lateral_velocity" else "z")
+    return y.to_numpy() / case.riser.axial_velocity
+
+
 def time_history(runs: dict, var: str, title: str, legend: str):
     """Time histories over the last two periods for several cases (Figs 9, 12, 13, 15a, 16, 19a, 20).
 
@@ -104,14 +115,7 @@ def time_history(runs: dict, var: str, title: str, legend: str):
     fig, (ax,) = _fig(1, 5.2, 3.0)
     for value, r in runs.items():
         ds, m, tt = _last_periods(r)
-        c = r.case
-        y = {
-            "relative_lateral_velocity": lambda: ds["relative_lateral_velocity"].to_numpy() / c.riser.axial_velocity,
-            "relative_displacement": lambda: ds["relative_displacement"].to_numpy() / c.riser.diameter,
-            "lateral_velocity": lambda: ds["particle_velocity"].sel(component="x").to_numpy() / c.riser.axial_velocity,
-            "vertical_velocity": lambda: ds["particle_velocity"].sel(component="z").to_numpy() / c.riser.axial_velocity,
-        }[var]()
-        ax.plot(tt, y[m], label=f"{legend} = {value:g}")
+        ax.plot(tt, _series(ds, var, r.case)[m], label=f"{legend} = {value:g}")
     if var == "lateral_velocity":
         r = next(iter(runs.values()))
         ds, m, tt = _last_periods(r)

@@ -122,6 +122,18 @@ def _claim(name, result) -> Claim:
     return Claim(name, bool(result[0]), result[1])
 
 
+def _across_boundary(s1: pd.DataFrame, metric: str) -> list[tuple[float, float, float]]:
+    """Per frequency: (f*, metric at the largest amplitude without collisions, metric at the
+    smallest amplitude with collisions)."""
+    out = []
+    for f, g in s1.groupby("f_star"):
+        g = g.sort_values("a_star")
+        c, n = g[_collides(g)], g[~_collides(g)]
+        if len(c) and len(n):
+            out.append((f, float(n[metric].iloc[-1]), float(c[metric].iloc[0])))
+    return out
+
+
 def _cpp(df, f, a) -> float:
     row = df[np.isclose(df["f_star"], f) & np.isclose(df["a_star"], a)]
     return float(row["collisions_per_period"].iloc[0]) if len(row) else float("nan")
@@ -155,12 +167,7 @@ def check(s1: pd.DataFrame | None, s2: pd.DataFrame | None = None, s3: pd.DataFr
 
         add(3, "phase grows with A (no collision)", _trend(s1, "f_star", "a_star", "phase", 1, free(s1)))
         add(3, "phase grows with f (no collision)", _trend(s1, "a_star", "f_star", "phase", 1, free(s1)))
-        drop = []
-        for f, g in s1.groupby("f_star"):
-            g = g.sort_values("a_star")
-            c, n = g[_collides(g)], g[~_collides(g)]
-            if len(c) and len(n):
-                drop.append((f, float(n["phase"].iloc[-1]), float(c["phase"].iloc[0])))
+        drop = _across_boundary(s1, "phase")
         ok = bool(drop) and all(pc < pn - 0.02 for _, pn, pc in drop)
         add(3, "a collision cuts the phase", (ok, ", ".join(f"f*={f:g}: {pn:.4f} -> {pc:.4f}" for f, pn, pc in drop)))
 
@@ -182,12 +189,7 @@ def check(s1: pd.DataFrame | None, s2: pd.DataFrame | None = None, s3: pd.DataFr
 
         add(6, "v_pz,Am grows with A (no collision)", _trend(s1, "f_star", "a_star", "vpz_am_over_U", 1, free(s1)))
         add(6, "v_pz,Am grows with f (no collision)", _trend(s1, "a_star", "f_star", "vpz_am_over_U", 1, free(s1)))
-        jumps = []
-        for f, g in s1.groupby("f_star"):
-            g = g.sort_values("a_star")
-            c, n = g[_collides(g)], g[~_collides(g)]
-            if len(c) and len(n):
-                jumps.append((f, float(n["vpz_am_over_U"].iloc[-1]), float(c["vpz_am_over_U"].iloc[0])))
+        jumps = _across_boundary(s1, "vpz_am_over_U")
         ok = bool(jumps) and all(jc > 1.2 * jn for _, jn, jc in jumps)
         add(6, "jumps up at the first collision", (ok, ", ".join(f"f*={f:g}: {jn:.4f} -> {jc:.4f}" for f, jn, jc in jumps)))
 

@@ -10,7 +10,7 @@ import numpy as np
 from orelift import exact
 from orelift.config import load_case
 from orelift.physics import history as H
-from orelift.simulate import simulate, simulate_many
+from orelift.simulate import simulate_many
 from orelift.validation import Check
 
 RHO_F, MU, D_P, RHO_P = 1000.0, 1e-3, 2e-4, 2700.0
