@@ -82,7 +82,7 @@ def test_dask_local_cluster_equals_local_processes(spec_file, reference, tmp_pat
 def test_sigkill_then_resume(spec_file, reference, tmp_path):
     store = tmp_path / "killed.zarr"
     cmd = [sys.executable, "-m", "orelift.cli", "sweep", str(spec_file), "--out", str(store), "--workers", "1"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:  # kill once some, not all, chunks are done
         if store.exists():
@@ -94,7 +94,7 @@ def test_sigkill_then_resume(spec_file, reference, tmp_path):
                 break
         time.sleep(0.05)
     assert proc.poll() is None, "the sweep finished before it could be interrupted"
-    proc.send_signal(signal.SIGKILL)
+    os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its worker processes
     proc.wait()
     partial = sw.open(store)
     assert 0 < int(partial["done"].sum()) < 6

@@ -14,16 +14,29 @@ from orelift.physics.flow import axial_profile, riser_state
 
 
 @njit(cache=True)
+def axis(t, p, o):
+    """Riser axis position, velocity and acceleration in x at time t."""
+    return riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+
+
+@njit(cache=True)
 def wall(t, y, p, o):
+    """:func:`wall_at` with the riser axis at time t."""
+    xc, vcx, _ = axis(t, p, o)
+    return wall_at(y, xc, vcx, p, o)
+
+
+@njit(cache=True)
+def wall_at(y, xc, vcx, p, o):
     """Overlap delta (20) (> 0 in contact), unit normal n pointing from the wall into the fluid
-    (from the particle centre towards the riser axis, (16)), and the wall velocity.
+    (from the particle centre towards the riser axis, (16)), and the wall velocity, for the riser
+    axis at (xc, 0) moving at vcx.
 
     Returns (delta, nx, ny, nz, wall_vx, wall_vy, wall_vz)."""
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:  # wall z = 0, particle above it
         return 0.5 * p[P_DP] - y[2], 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
     if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
         return -math.inf, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
-    xc, vcx, _ = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
     dx = y[0] - xc
     dy = y[1]
     r = math.hypot(dx, dy)
@@ -35,12 +48,18 @@ def wall(t, y, p, o):
 
 @njit(cache=True)
 def fluid(t, y, p, o):
+    """:func:`fluid_at` with the riser axis at time t."""
+    xc, vcx, acx = axis(t, p, o)
+    return fluid_at(y, xc, vcx, acx, p, o)
+
+
+@njit(cache=True)
+def fluid_at(y, xc, vcx, acx, p, o):
     """Undisturbed fluid at the particle centre: velocity (ux, uy, uz), the offset (dx, dy) from
     the axis, g = u_z'(r)/r (so grad u_z = g (dx, dy, 0)), the Laplacian of u_z, and the fluid
     acceleration Du/Dt = (ax, 0, 0) (MODEL.md section 1). Quiescent in the plane-wall domain."""
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    xc, vcx, acx = riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
     if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
         return vcx, 0.0, p[P_U], 0.0, 0.0, 0.0, 0.0, acx
     dx = y[0] - xc

@@ -13,7 +13,7 @@ from orelift.core.params import (
     P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F, P_RHO_P, P_T_FLOOR, T_ADDED_MASS, T_CONTACT, T_DRAG,
     T_GRAVITY, T_HISTORY, T_LIFT, T_PRESSURE,
 )
-from orelift.core.geometry import fluid, wall
+from orelift.core.geometry import axis, fluid, fluid_at, wall, wall_at
 from orelift.physics.contact import contact_force
 from orelift.physics.drag import drag_factor_walls
 from orelift.physics.history import HS_G, HS_T0, HS_W0, N_HS, history_integral, michaelides_roig
@@ -40,7 +40,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     vol = math.pi / 6.0 * dp * dp * dp
     m_p = p[P_RHO_P] * vol
 
-    ux, uy, uz, dx, dy, g, lap, acx = fluid(t, y, p, o)
+    xc, vcx, acx = axis(t, p, o)
+    ux, uy, uz, dx, dy, g, lap, acx = fluid_at(y, xc, vcx, acx, p, o)
     r = math.hypot(dx, dy)
 
     # slip w = u - v and the fluid derivatives (MODEL.md section 1)
@@ -76,7 +77,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     dydt[7] = 0.0
     dydt[8] = 0.0
     if o[O_CONTACT] and in_contact:
-        delta, nx, ny, nz, vwx, vwy, vwz = wall(t, y, p, o)
+        delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, vcx, p, o)
         if delta > 0.0:
             fx, fy, fz, dydt[6], dydt[7], dydt[8], _ = contact_force(
                 delta, nx, ny, nz, y[3] - vwx, y[4] - vwy, y[5] - vwz, y[6], y[7], y[8],
