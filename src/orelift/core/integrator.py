@@ -370,8 +370,8 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
             y[6:9] = 0.0  # tangential displacement is reset at contact start and end
             if enter and margin > 0.0:
                 h = p[P_H_CONTACT_FIXED]
-            elif enter:  # the dashpot's delta^(1/4) is not smooth at first touch: start small
-                h = 0.02 * h_contact
+            elif enter:
+                h = h_contact
             force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
             counters[C_RHS] += 1
         else:
