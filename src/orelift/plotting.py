@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no GUI backend, faster start-up
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from orelift.result import Result  # noqa: E402
+from orelift.result import Result
 
 
 def time_histories(result: Result, periods: float = 3.0, axes=None):
@@ -21,7 +18,8 @@ def time_histories(result: Result, periods: float = 3.0, axes=None):
     m = t >= t[-1] - periods * T
     tt = (t[m] - t[-1] + periods * T) / T
     if axes is None:
-        fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+        fig = Figure(figsize=(7, 7))
+        axes = fig.subplots(3, 1, sharex=True)
         fig.subplots_adjust(left=0.12, right=0.97, top=0.95, bottom=0.08, hspace=0.12)
     else:
         fig = axes[0].figure

@@ -210,7 +210,10 @@ def run(spec: SweepSpec, store: str | Path, workers: int | None = None, schedule
             for fut in as_completed([pool.submit(run_chunk, spec_json, a, b) for a, b in chunks]):
                 handle(fut.result())
     else:
-        from dask.distributed import Client, LocalCluster, as_completed
+        try:
+            from dask.distributed import Client, LocalCluster, as_completed
+        except ImportError:
+            raise ConfigError("--scheduler needs Dask: pip install 'orelift[cluster]'") from None
 
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True) if scheduler == "local" else None
         with Client(cluster if cluster else scheduler) as client:
