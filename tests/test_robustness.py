@@ -182,3 +182,15 @@ def test_validate_refuses_to_overwrite(tmp_path):
     res = runner.invoke(app, ["validate", "--only", "contact", "--out", str(tmp_path)])
     assert res.exit_code == 2 and "--force" in res.output
     assert os.path.getsize(tmp_path / "validation.json") == 2
+
+
+def test_event_buffer_overflow_is_a_status():
+    from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, integrate
+    from orelift.core.params import N_SAMPLE, N_STATE, initial_state, pack
+
+    case = load_case(None, {"riser.motion.frequency": 1.5})
+    p, o = pack(case)
+    code, n_ev, t = integrate(initial_state(case), case.duration, p, o, np.linspace(0, 1, 5),
+                              np.full((5, N_SAMPLE), np.nan), np.empty((2, N_EVENT_FIELDS)),
+                              np.zeros(N_COUNTERS, dtype=np.int64), np.zeros((0, 5)), np.zeros(N_STATE))
+    assert status.NAMES[code] == "event_overflow" and n_ev == 2 and t < case.duration

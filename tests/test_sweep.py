@@ -60,7 +60,7 @@ def test_spec_forms(tmp_path):
     with pytest.raises(ConfigError, match="axis 'speed'"):
         sw.validate_spec(sw.load_spec(f))
     f.write_text('[axis]\n"run.periods" = [1]\n')
-    with pytest.raises(ConfigError, match="sweep spec"):
+    with pytest.raises(ConfigError, match="did you mean 'axes'"):
         sw.load_spec(f)
 
 

@@ -70,9 +70,16 @@ def load_spec(path: str | Path) -> SweepSpec:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"sweep spec '{path}' is not valid TOML: {exc}") from None
     except ValidationError as exc:
-        first = exc.errors()[0]
+        errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")  # typos first
+        first = errors[0]
         where = ".".join(str(p) for p in first["loc"])
-        raise ConfigError(f"sweep spec {where}: {first['msg']}") from None
+        hint = ""
+        if first["type"] == "extra_forbidden":
+            import difflib
+
+            close = difflib.get_close_matches(where, list(SweepSpec.model_fields), n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ConfigError(f"sweep spec {where}: {first['msg']}{hint}") from None
 
 
 def grid(spec: SweepSpec) -> list[dict]:
