@@ -37,17 +37,17 @@ MODEL = {
 }
 
 
+DATA = Path("shared") / "data" / "gondret2002_St152_exp_gap.csv"
+
+
 def data_file() -> Path:
-    """The digitised record in the shared data folder (next to the repository)."""
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        f = parent / "shared" / "data" / "gondret2002_St152_exp_gap.csv"
-        if f.exists():
-            return f
-        f = parent.parent / "shared" / "data" / "gondret2002_St152_exp_gap.csv"
-        if f.exists():
-            return f
-    raise FileNotFoundError("gondret2002_St152_exp_gap.csv not found in a shared/data folder above the package")
+    """The digitised record in the ``shared/data`` folder beside the repository (or inside it),
+    found from the package or the working directory upwards."""
+    for start in (Path(__file__).resolve(), Path.cwd().resolve()):
+        for parent in (start, *start.parents):
+            if (parent / DATA).exists():
+                return parent / DATA
+    raise FileNotFoundError(f"{DATA} not found in any folder above the package or the working directory")
 
 
 def load_data(path: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
