@@ -198,7 +198,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
     ystage = np.empty(n)
     buf = np.empty(n)
     buf2 = np.empty(n)
-    k = np.empty((7, n))
+    k = np.zeros((7, n))
     terms = np.zeros((N_TERMS, 3))
     rtol, atol = p[P_RTOL], p[P_ATOL]
     h_free = p[P_H_FREE]
