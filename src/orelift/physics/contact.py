@@ -54,7 +54,7 @@ def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, ma
     vn = ux * nx + uy * ny + uz * nz
     root2 = math.sqrt(delta)
     root4 = math.sqrt(root2)
-    fn = kn * delta * root2 - cn * root4 * math.sqrt(kn * mass) * vn
+    fn = kn * delta * root2 - cn * root4 * math.sqrt(kn * mass) * vn  # (19)
     if clipped and fn < 0.0:
         fn = 0.0
     kt = kt0 * root2

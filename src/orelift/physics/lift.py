@@ -14,9 +14,8 @@ def saffman_mei_coefficient(re_p, re_s):
     """
     if re_s <= 0.0 or re_p <= 0.0:
         return 0.0
-    if re_p <= 40.0:
-        root = math.sqrt(0.5 * re_s / re_p)
-        f = (1.0 - 0.3314 * root) * math.exp(-0.1 * re_p) + 0.3314 * root
-    else:
-        f = 0.0524 * math.sqrt(0.5 * re_s)
+    if re_p > 40.0:  # f = 0.0524 sqrt(Re_s/2): C_LS = 4.1126 * 0.0524 / sqrt(2), independent of Re_s
+        return 4.1126 * 0.0524 * math.sqrt(0.5)
+    root = math.sqrt(0.5 * re_s / re_p)
+    f = (1.0 - 0.3314 * root) * math.exp(-0.1 * re_p) + 0.3314 * root
     return 4.1126 / math.sqrt(re_s) * f
