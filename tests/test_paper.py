@@ -20,7 +20,7 @@ SHORT = Case.model_validate({"run": {"periods": 30, "averaging_periods": 20}})
 
 def run_groups(groups):
     cases = [studies.with_groups(SHORT, **g) for g in groups]
-    return studies.table("test", groups, simulate_many(cases))
+    return studies.table("test", simulate_many(cases))
 
 
 @pytest.fixture(scope="module")

@@ -54,10 +54,10 @@ def cases(study: str, base: Case | None = None) -> list[tuple[dict, Case]]:
     return [(g, with_groups(base, **g)) for g in grid]
 
 
-def table(study: str, params: list[dict], results) -> pd.DataFrame:
-    """One row per case: its groups, every metric, status and timings."""
+def table(study: str, results) -> pd.DataFrame:
+    """One row per case: its groups (from its case), every metric, status and timings."""
     rows = []
-    for g, r in zip(params, results):
+    for r in results:
         c = r.case
         m = r.metrics or {}
         rows.append({
@@ -79,4 +79,4 @@ def run(study: str, base: Case | None = None) -> pd.DataFrame:
 
     pairs = cases(study, base)
     results = simulate_many([c for _, c in pairs], keep="metrics")
-    return table(study, [g for g, _ in pairs], results)
+    return table(study, results)

@@ -142,7 +142,7 @@ def reproduce(out: Path, which=studies.STUDIES, base: Case | None = None, progre
         w0 = time.perf_counter()
         keep = "metrics" if s == "S1" else "series"
         results = run_chunked(pairs[s], keep, advance)
-        tables[s] = studies.table(s, [g for g, _ in pairs[s]], results)
+        tables[s] = studies.table(s, results)
         if keep == "series":
             series.update(_series(pairs[s], results, s))
         if s == "S1":
