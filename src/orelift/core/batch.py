@@ -5,12 +5,13 @@ Output grids may differ in length; pad ``t_out`` rows with +inf (and history mod
 zero-weight modes).
 """
 
-from numba import njit, prange
+from numba import prange
 
+from orelift._jit import kernel
 from orelift.core.integrator import integrate
 
 
-@njit(parallel=True, cache=True)
+@kernel(parallel=True)
 def integrate_batch(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, codes, n_events, t_final):
     """Row b of every argument is one call of :func:`~orelift.core.integrator.integrate`."""
     for b in prange(y0.shape[0]):

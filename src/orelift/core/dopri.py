@@ -3,7 +3,8 @@ Shampine 1986; the tableau as in Hairer, Norsett & Wanner, Solving ODEs I, and S
 """
 
 import numpy as np
-from numba import njit
+
+from orelift._jit import kernel
 
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 A = np.array([
@@ -28,7 +29,7 @@ P = np.array([
 ])
 
 
-@njit(cache=True)
+@kernel
 def dense(y, k, h, theta, out):
     """Quartic continuous extension on a step of size h from y with stages k (7 x n)."""
     n = y.shape[0]

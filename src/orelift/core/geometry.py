@@ -4,8 +4,7 @@ unbounded uniform flow (the exact solutions, VERIFY.md 1)."""
 
 import math
 
-from numba import njit
-
+from orelift._jit import kernel
 from orelift.core.params import (
     DOMAIN_PLANE_WALL, DOMAIN_UNBOUNDED, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_DP, P_EPS, P_FREQ, P_N, P_PHASE,
     P_RADIUS, P_U,
@@ -13,20 +12,20 @@ from orelift.core.params import (
 from orelift.physics.flow import axial_profile, riser_state
 
 
-@njit(cache=True)
+@kernel
 def axis(t, p, o):
     """Riser axis position, velocity and acceleration in x at time t."""
     return riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
 
 
-@njit(cache=True)
+@kernel
 def wall(t, y, p, o):
     """:func:`wall_at` with the riser axis at time t."""
     xc, vcx, _ = axis(t, p, o)
     return wall_at(y, xc, vcx, p, o)
 
 
-@njit(cache=True)
+@kernel
 def wall_at(y, xc, vcx, p, o):
     """Overlap delta (20) (> 0 in contact), unit normal n pointing from the wall into the fluid
     (from the particle centre towards the riser axis, (16)), and the wall velocity, for the riser
@@ -46,14 +45,14 @@ def wall_at(y, xc, vcx, p, o):
     return delta, -dx / r, -dy / r, 0.0, vcx, 0.0, 0.0
 
 
-@njit(cache=True)
+@kernel
 def fluid(t, y, p, o):
     """:func:`fluid_at` with the riser axis at time t."""
     xc, vcx, acx = axis(t, p, o)
     return fluid_at(y, xc, vcx, acx, p, o)
 
 
-@njit(cache=True)
+@kernel
 def fluid_at(y, xc, vcx, acx, p, o):
     """Undisturbed fluid at the particle centre: velocity (ux, uy, uz), the offset (dx, dy) from
     the axis, g = u_z'(r)/r (so grad u_z = g (dx, dy, 0)), the Laplacian of u_z, and the fluid

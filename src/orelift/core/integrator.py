@@ -10,9 +10,10 @@ overlap. Nothing here runs in the Python interpreter.
 import math
 
 import numpy as np
-from numba import njit
 
+from orelift._jit import kernel
 from orelift.core import status
+from orelift.core.borrowed import borrowed
 from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
     N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
@@ -39,7 +40,7 @@ N_EVENT_FIELDS = 23
 N_COUNTERS = 4
 
 
-@njit(cache=True)
+@kernel
 def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs):
     """One DP5(4) step from (t, y) with k[0] = f(t, y) given; fills k[1:7] and ynew, returns the
     unscaled error estimate in ystage."""
@@ -61,7 +62,7 @@ def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs):
         ystage[i] = h * acc
 
 
-@njit(cache=True)
+@kernel
 def _sample(t, y, p, o, in_contact, terms, dydt, hist, hs, out):
     """An output sample: the state, and the history force at that time (zero when it is off)."""
     out[:N_STATE] = y
@@ -71,7 +72,7 @@ def _sample(t, y, p, o, in_contact, terms, dydt, hist, hs, out):
         out[N_STATE:] = terms[T_HISTORY]
 
 
-@njit(cache=True)
+@kernel
 def _error_norm(err, y, ynew, rtol, atol):
     acc = 0.0
     n = y.shape[0]
@@ -81,12 +82,12 @@ def _error_norm(err, y, ynew, rtol, atol):
     return math.sqrt(acc / n)
 
 
-@njit(cache=True)
+@kernel
 def _gap(t, y, p, o, offset):
     return overlap(t, y, p, o) + offset
 
 
-@njit(cache=True)
+@kernel
 def _locate(t, h, y, k, p, o, offset, a, b, ga, gb, buf):
     """Root of overlap + offset on the dense output between theta = a and b (Illinois method);
     returns the bracket (a, b) shrunk to |b - a| < 1e-13."""
@@ -114,7 +115,7 @@ def _locate(t, h, y, k, p, o, offset, a, b, ga, gb, buf):
     return a, b
 
 
-@njit(cache=True)
+@kernel
 def _first_crossing(t, h, y, k, d0, d1, p, o, offset, upward, interior, buf):
     """Smallest theta in (0, 1] where overlap + offset changes sign in the given direction, checked
     at both ends (overlaps d0, d1) and, if ``interior``, at three interior points of the dense
@@ -138,7 +139,7 @@ def _first_crossing(t, h, y, k, d0, d1, p, o, offset, upward, interior, buf):
     return -1.0, False
 
 
-@njit(cache=True)
+@kernel
 def _may_touch(t, h, y, ynew, d0, d1, p, o, offset):
     """False when the wall cannot be reached inside the step: both end gaps exceed twice the
     distance covered at the larger end-point speed relative to the wall (in contact steps are
@@ -150,7 +151,7 @@ def _may_touch(t, h, y, ynew, d0, d1, p, o, offset):
     return max(d0, d1) + offset > -2.0 * h * reach
 
 
-@njit(cache=True)
+@kernel
 def _normal_tangential(t, y, p, o):
     """Normal and tangential speed of the particle relative to the wall; normal > 0 towards the
     wall."""
@@ -161,7 +162,7 @@ def _normal_tangential(t, y, p, o):
     return vn, math.sqrt(tx * tx + ty * ty + tz * tz)
 
 
-@njit(cache=True)
+@kernel
 def impact_damping(p, o, speed):
     """Restitution and dashpot constant for an impact at normal speed ``speed``: the dry e_n, or
     e_n exp(-35/St), St = rho_p d v/(9 mu_f), with the wet model (Legendre et al. 2005)."""
@@ -172,7 +173,7 @@ def impact_damping(p, o, speed):
     return e, damping_for(e, o[O_CLIPPED] == 1)
 
 
-@njit(cache=True)
+@kernel
 def hertz_step(p, o, speed):
     """Contact step t_c / N from the Hertz contact time at normal impact speed ``speed``."""
     vol = math.pi * p[P_DP] ** 3 / 6.0
@@ -183,23 +184,34 @@ def hertz_step(p, o, speed):
     return tc, tc / p[P_CONTACT_STEPS]
 
 
-@njit(cache=True)
+@kernel
 def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
     """Integrate from t = 0 to t_end; dense-output samples (state and history force) at ``t_out``
     into ``samples``, contact records into ``events``, the last state (where a failure stopped
     the run) into ``y_final``. ``hist`` is the history-force mode table (empty without it).
-    Returns (status code, number of events, final time)."""
+    Returns (status code, number of events, final time).
+
+    The working arrays are allocated here and held through the run, so that :func:`_run` works
+    on views of them without reference counts (:mod:`orelift.core.borrowed`)."""
     n = N_STATE
-    p = p.copy()  # the wet contact model resets the dashpot constant at each impact
-    hist = hist.copy()  # the history modes advance with every accepted step
-    hs = np.zeros(N_HS)
-    y = y0.copy()
-    ynew = np.empty(n)
-    ystage = np.empty(n)
-    buf = np.empty(n)
-    buf2 = np.empty(n)
-    k = np.zeros((7, n))
-    terms = np.zeros((N_TERMS, 3))
+    return _run(
+        y0, t_end, p.copy(), o, t_out, samples, events, counters, hist.copy(), y_final,
+        np.zeros((5, n)), np.zeros((7, n)), np.zeros((N_TERMS, 3)), np.zeros(N_HS),
+    )
+
+
+@kernel
+def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work, k, terms, hs):
+    """The body of :func:`integrate`. ``p`` and ``hist`` are its copies: the wet contact model
+    resets the dashpot constant at each impact and the history modes advance with every accepted
+    step. ``work`` holds the state, the trial state, the stage state, a dense-output buffer and a
+    scratch derivative."""
+    n = N_STATE
+    p, o, t_out, samples, events = borrowed(p), borrowed(o), borrowed(t_out), borrowed(samples), borrowed(events)
+    counters, hist, k, terms, hs = borrowed(counters), borrowed(hist), borrowed(k), borrowed(terms), borrowed(hs)
+    work = borrowed(work)
+    y, ynew, ystage, buf, buf2 = work[0], work[1], work[2], work[3], work[4]
+    y[:] = y0
     rtol, atol = p[P_RTOL], p[P_ATOL]
     h_free = p[P_H_FREE]
     margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself

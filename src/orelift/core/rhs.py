@@ -5,8 +5,8 @@ every force term, and the wall contact, assembled from the physics modules.
 import math
 
 import numpy as np
-from numba import njit
 
+from orelift._jit import kernel
 from orelift.core.params import (
     CH_MICHAELIDES_ROIG, N_STATE, O_ADDED_MASS, O_AM_PATH, O_CH_LAW, O_CLIPPED, O_CONTACT, O_DRAG,
     O_DRAG_LAW, O_GRAVITY, O_HISTORY, O_LIFT, O_PRESSURE, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
@@ -20,13 +20,13 @@ from orelift.physics.history import HS_G, HS_T0, HS_W0, N_HS, history_integral, 
 from orelift.physics.lift import saffman_mei_coefficient
 
 
-@njit(cache=True)
+@kernel
 def overlap(t, y, p, o):
     """Overlap (20) with the wall; > 0 in contact."""
     return wall(t, y, p, o)[0]
 
 
-@njit(cache=True)
+@kernel
 def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     """Fill ``terms`` (one row per term of :data:`~orelift.core.params.TERMS`, in N) and the state
     derivative ``dydt``.
@@ -109,7 +109,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
         terms[T_ADDED_MASS, i] = -am * (a - a_fluid)
 
 
-@njit(cache=True)
+@kernel
 def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
     """F_H = C_H (d^2/4) sqrt(pi rho_f mu_f) [I(t) + w(0)/sqrt(t)] into ``out`` (eq. 1 with the
     initial-slip term of MODEL.md 2; C_H = 6 or the Michaelides-Roig correlation (11))."""
@@ -126,7 +126,7 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
     out[2] = k * (iz + hs[HS_W0 + 2] * impulsive)
 
 
-@njit(cache=True)
+@kernel
 def slip_and_rate(t, y, dydt, p, o):
     """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (MODEL.md 1)."""
     ux, uy, uz, dx, dy, g, _, acx = fluid(t, y, p, o)
@@ -139,7 +139,7 @@ def slip_and_rate(t, y, dydt, p, o):
     return w, rate
 
 
-@njit(cache=True)
+@kernel
 def force_history(ts, samples, in_contact, p, o):
     """Every force term (n, N_TERMS, 3) [N] at the output samples, for output; the history force
     is the one recorded with each sample during the integration."""

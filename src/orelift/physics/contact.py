@@ -7,7 +7,7 @@ zero; :mod:`orelift.physics.restitution`), and a tangential displacement accumul
 
 import math
 
-from numba import njit
+from orelift._jit import kernel
 
 
 def equivalent_modulus(e1, nu1, e2, nu2):
@@ -38,7 +38,7 @@ def hertz_max_overlap(mass, r_eq, e_eq, speed):
 SLIP_BAND = 0.05  # fraction of the Coulomb limit over which the spring stops growing
 
 
-@njit(cache=True)
+@kernel
 def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, mass, mu, clipped):
     """Wall contact force (12)-(14), (17)-(19) and the rate of the tangential displacement.
 

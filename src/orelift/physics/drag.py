@@ -5,14 +5,15 @@ F_D = (pi d^2/8) rho_f C_D |w| w = 3 pi mu_f d f w for slip w = u - v.
 """
 
 import numpy as np
-from numba import njit
+
+from orelift._jit import kernel
 
 DRAG_PAPER = 0
 DRAG_CLIFT_GAUVIN = 1
 DRAG_STOKES = 2
 
 
-@njit(cache=True)
+@kernel
 def haberman_sayre(lam):
     """Creeping-flow wall factor K of a sphere on the axis of a tube, eq. (4)."""
     num = 1.0 - 0.75857 * lam ** 5
@@ -20,19 +21,19 @@ def haberman_sayre(lam):
     return num / den
 
 
-@njit(cache=True)
+@kernel
 def wall_factor_f1(lam):
     """Intermediate-Re wall factor K_F1 = 1/(1 - 1.6 lam^1.6), eq. (5)."""
     return 1.0 / (1.0 - 1.6 * lam ** 1.6)
 
 
-@njit(cache=True)
+@kernel
 def wall_factor_f2(lam):
     """High-Re wall factor K_F2 = (1 + 1.45 lam^4.5)/(1 - lam^2)^2, eq. (6)."""
     return (1.0 + 1.45 * lam ** 4.5) / (1.0 - lam * lam) ** 2
 
 
-@njit(cache=True)
+@kernel
 def drag_factor_walls(code, re, k, kf1, kf2):
     """f = C_D Re_p / 24 for law ``code`` at particle Reynolds number ``re``, given the wall
     factors K (4), K_F1 (5), K_F2 (6) (precomputed: they depend on d/D only).
@@ -55,13 +56,13 @@ def drag_factor_walls(code, re, k, kf1, kf2):
     return 0.0175 * kf2 * re
 
 
-@njit(cache=True)
+@kernel
 def drag_factor(code, re, lam):
     """:func:`drag_factor_walls` with the wall factors of d/D = ``lam``."""
     return drag_factor_walls(code, re, haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam))
 
 
-@njit(cache=True)
+@kernel
 def drag_coefficient(code, re, lam):
     """C_D itself (for reporting and tests); infinite at Re_p = 0."""
     if re <= 0.0:

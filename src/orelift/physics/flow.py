@@ -6,7 +6,8 @@ Laplacian u_z'' + u_z'/r, which these functions return without division by r.
 """
 
 import numpy as np
-from numba import njit
+
+from orelift._jit import kernel
 
 MOTION_HARMONIC = 0
 
@@ -14,7 +15,7 @@ PROFILE_POWER_LAW = 0
 PROFILE_POISEUILLE = 1
 
 
-@njit(cache=True)
+@kernel
 def riser_state(code, amplitude, frequency, phase, t):
     """Axis position, velocity and acceleration in x at time t (eq. 29; y_c = 0).
 
@@ -26,7 +27,7 @@ def riser_state(code, amplitude, frequency, phase, t):
     return amplitude * s, amplitude * w * c, -amplitude * w * w * s
 
 
-@njit(cache=True)
+@kernel
 def _smoothed_radius(r, eps):
     """rho(r): r for r >= eps, else the even C2 polynomial 3eps/8 + 3r^2/(4eps) - r^4/(8eps^3).
 
@@ -41,7 +42,7 @@ def _smoothed_radius(r, eps):
     return rho, d1_over_r, d2
 
 
-@njit(cache=True)
+@kernel
 def axial_profile(code, U, radius, n, eps_frac, r):
     """Axial velocity u_z(r), g = u_z'(r)/r and Laplacian u_z'' + u_z'/r.
 

@@ -24,7 +24,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from orelift._jit import kernel
 
 HIST_MODES_DY = 0.3  # trapezoidal step in y = ln p: kernel error ~exp(-pi^2/(2*0.3)) ~ 1e-7
 
@@ -57,7 +58,7 @@ def exponential_modes(s_min: float, s_max: float, dy: float = HIST_MODES_DY) -> 
     return table
 
 
-@njit(cache=True)
+@kernel
 def kernel_sum(table, s):
     """sum_j a_j exp(-r_j s), the approximation of 1/sqrt(s)."""
     acc = 0.0
@@ -66,7 +67,7 @@ def kernel_sum(table, s):
     return acc
 
 
-@njit(cache=True)
+@kernel
 def _moments(lam):
     """E_k = int_0^1 exp(-lam (1 - x)) x^k dx for k = 0, 1, 2 (series for small lam)."""
     if lam < 0.5:
@@ -89,7 +90,7 @@ def _moments(lam):
     return e0, e1, e2
 
 
-@njit(cache=True)
+@kernel
 def history_integral(table, hs, t, wx, wy, wz):
     """I(t) (3 components) for the slip (wx, wy, wz) at time t >= t_n: decayed committed modes
     plus the exact local part."""
@@ -112,7 +113,7 @@ def history_integral(table, hs, t, wx, wy, wz):
     return ix, iy, iz
 
 
-@njit(cache=True)
+@kernel
 def commit(table, hs, t_new, w_new, g_new):
     """Advance the modes over the accepted step [t_n, t_new] with the cubic Hermite slip through
     (w_n, g_n) and (w_new, g_new), and make t_new the committed time."""
@@ -140,7 +141,7 @@ def commit(table, hs, t_new, w_new, g_new):
     hs[HS_T] = t_new
 
 
-@njit(cache=True)
+@kernel
 def michaelides_roig(re_p, slip, slip_rate, d):
     """C_H = 6.00 - 3.16 [1 - exp(-0.14 Re_p St^0.82)]^2.5 (eq. 11), St = |w|^2/(d |dw/dt|) the
     acceleration number (MODEL.md 2.1); C_H = 6 when the slip does not change (St -> infinity is

@@ -2,10 +2,10 @@
 
 import math
 
-from numba import njit
+from orelift._jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def saffman_mei_coefficient(re_p, re_s):
     """C_LS = 4.1126/sqrt(Re_s) f(Re_p, Re_s), eqs (7), (10).
 

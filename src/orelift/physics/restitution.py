@@ -11,13 +11,14 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-from numba import njit
+
+from orelift._jit import kernel
 
 TABLE = Path(__file__).with_name("clipped_damping.csv")
 _E, _C = np.loadtxt(TABLE, delimiter=",", skiprows=1).T.copy()
 
 
-@njit(cache=True)
+@kernel
 def closed_form_damping(e):
     """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model)."""
     if e >= 1.0:
@@ -74,8 +75,6 @@ def root_find_damping(e):
     return brentq(lambda c: rebound_ratio(c, True) - e, lo, hi, xtol=1e-10, rtol=1e-10)
 
 
-
-
 @lru_cache(maxsize=256)
 def damping_from_restitution(e, clipped):
     """Dimensionless dashpot constant C_n of eq. (19) that makes a dry impact rebound with ``e``:
@@ -90,7 +89,7 @@ def damping_from_restitution(e, clipped):
     return float(np.interp(e, _E, _C))
 
 
-@njit(cache=True)
+@kernel
 def damping_for(e, clipped):
     """Compiled look-up for impacts decided inside the kernel (wet model): the closed form, or the
     clipped table (clamped to its lowest e, 0.02)."""

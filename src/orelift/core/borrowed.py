@@ -1,0 +1,27 @@
+"""Array views without a reference count, for the compiled hot loop.
+
+Every array that numba passes to a function that it does not inline is reference counted with
+an atomic increment and decrement (the NRT meminfo); in the integrator these atomics cost about a
+third of the run time. A view whose meminfo is null skips them. Such a view does not keep its
+memory alive: take it only of an array that a caller up the stack holds for the whole call (an
+argument of the function taking the view).
+"""
+
+from numba import carray, types
+from numba.extending import intrinsic
+
+from orelift._jit import kernel
+
+
+@intrinsic
+def _data_pointer(typingctx, arr):
+    def codegen(context, builder, signature, args):
+        return context.make_array(signature.args[0])(context, builder, args[0]).data
+
+    return types.CPointer(arr.dtype)(arr), codegen
+
+
+@kernel(inline="always")
+def borrowed(a):
+    """A C-contiguous view of ``a`` that is not reference counted (see the module note)."""
+    return carray(_data_pointer(a), a.shape)
