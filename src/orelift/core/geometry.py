@@ -42,7 +42,8 @@ def wall_at(y, xc, vcx, p, o):
     delta = r - (p[P_RADIUS] - 0.5 * p[P_DP])
     if r == 0.0:
         return delta, 1.0, 0.0, 0.0, vcx, 0.0, 0.0
-    return delta, -dx / r, -dy / r, 0.0, vcx, 0.0, 0.0
+    inv_r = 1.0 / r
+    return delta, -dx * inv_r, -dy * inv_r, 0.0, vcx, 0.0, 0.0
 
 
 @kernel

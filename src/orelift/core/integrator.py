@@ -45,21 +45,24 @@ def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs):
     """One DP5(4) step from (t, y) with k[0] = f(t, y) given; fills k[1:7] and ynew, returns the
     unscaled error estimate in ystage."""
     n = y.shape[0]
+    # stage sums with the state index innermost: independent updates that pipeline and vectorise
     for s in range(1, 7):
         for i in range(n):
-            acc = y[i]
-            for j in range(s):
-                acc += h * A[s, j] * k[j, i]
-            ystage[i] = acc
+            ystage[i] = y[i]
+        for j in range(s):
+            c = h * A[s, j]
+            for i in range(n):
+                ystage[i] += c * k[j, i]
         if s == 6:
             for i in range(n):
                 ynew[i] = ystage[i]
         force_terms(t + C[s] * h, ystage, p, o, in_contact, terms, k[s], hist, hs)
     for i in range(n):
-        acc = 0.0
-        for s in range(7):
-            acc += E[s] * k[s, i]
-        ystage[i] = h * acc
+        ystage[i] = 0.0
+    for s in range(7):
+        c = h * E[s]
+        for i in range(n):
+            ystage[i] += c * k[s, i]
 
 
 @kernel
@@ -231,6 +234,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
     i_out = 0
     code = status.OK
     rejected = False
+    h_rejected = err_rejected = 0.0  # the last rejected trial
     d_cur = overlap(t, y, p, o)
     w0, _ = slip_and_rate(t, y, k[0], p, o)
     if o[O_IMPULSIVE]:
@@ -268,9 +272,16 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
             break
         if not step_fixed and not err <= 1.0:
             if not math.isfinite(err):
-                h *= 0.1
+                h_next = 0.1 * h
+            elif rejected and err < err_rejected:
+                # a repeated rejection shrinks at the order the two trials show: below 5 where the
+                # solution is not smooth, as at the delta^(1/4) onset of the contact dashpot (19)
+                q = min(5.0, max(1.0, math.log(err_rejected / err) / math.log(h_rejected / h)))
+                h_next = h * max(0.01, 0.9 * err ** (-1.0 / q))
             else:
-                h *= max(0.2, 0.9 * err ** -0.2)
+                h_next = h * max(0.2, 0.9 * err ** -0.2)
+            h_rejected, err_rejected = h, err
+            h = h_next
             counters[C_REJECTED] += 1
             rejected = True
             if t + h == t:  # the step no longer moves time: round-off

@@ -51,8 +51,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     slip = math.sqrt(wx * wx + wy * wy + wz * wz)
     curlx = g * dy  # curl u = (du_z/dy, -du_z/dx, 0), du_z/dx = g dx
     curly = -g * dx
-    re_p = rho * dp * slip / mu
-    re_s = rho * dp * dp * abs(g) * r / mu
+    re_p = slip * (rho * dp / mu)  # parameter groups first: the divisions leave the critical path
+    re_s = abs(g) * r * (rho * dp * dp / mu)
 
     terms[:, :] = 0.0
     if o[O_DRAG]:
@@ -99,12 +99,13 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     dydt[0] = y[3]
     dydt[1] = y[4]
     dydt[2] = y[5]
+    inv_m = 1.0 / m_eff
     for i in range(3):
         total = 0.0
         for k in range(terms.shape[0]):
             total += terms[k, i]
         a_fluid = acx if i == 0 else (az_fluid if i == 2 else 0.0)
-        a = (total + am * a_fluid) / m_eff
+        a = (total + am * a_fluid) * inv_m
         dydt[3 + i] = a
         terms[T_ADDED_MASS, i] = -am * (a - a_fluid)
 

@@ -56,8 +56,9 @@ def axial_profile(code, U, radius, n, eps_frac, r):
     rho, d1_over_r, d2 = _smoothed_radius(r, eps_frac * radius)
     s = max(1.0 - rho / radius, 1e-300)
     uz = U * s ** (1.0 / n)
-    du = -uz / (n * radius * s)  # d u_z / d rho
-    ddu = du * (n - 1.0) / (n * radius * s)
+    inv = 1.0 / (n * radius * s)
+    du = -uz * inv  # d u_z / d rho
+    ddu = du * (n - 1.0) * inv
     # u_z' = du rho',  u_z'' = ddu rho'^2 + du rho''
     g = du * d1_over_r
     rho1 = d1_over_r * r
