@@ -6,6 +6,7 @@ traceback); a numerical failure is a status in the output, with exit status 1.
 
 from __future__ import annotations
 
+import gc
 import json
 import sys
 from pathlib import Path
@@ -250,5 +251,16 @@ def config_show(config: ConfigArg = None, set_: SetOpt = None, debug: DebugOpt =
     sys.stdout.write(to_toml(_case(config, set_, debug)))
 
 
+def main() -> None:
+    """The console script. Start-up creates about a million long-lived objects (numba, pandas,
+    matplotlib): the collector runs less often, and at exit it leaves them to the process teardown
+    (``gc.freeze``) instead of a final full collection; together ~0.4 s of a 3 s ``orelift run``."""
+    gc.set_threshold(50_000, 20, 20)
+    try:
+        app()
+    finally:
+        gc.freeze()
+
+
 if __name__ == "__main__":
-    app()
+    main()
