@@ -95,4 +95,7 @@ def run():
              "impact_v_sim": float(r.events["impact_normal_speed"].iloc[k - 1]),
              "restitution_used": float(r.events["restitution"].iloc[k - 1])}
             for k, (e, s) in enumerate(zip(exp_b, sim_b), start=1)]
+    for prev, row in zip([None, *rows], rows):  # successive rebound ratios (VERIFY.md 3)
+        for col, key in (("rebound_ratio_exp", "rebound_v_exp"), ("rebound_ratio_sim", "rebound_v_sim_exact")):
+            row[col] = row[key] / prev[key] if prev else float("nan")
     return checks, {"t_exp": t_d, "gap_exp": gap_d, "v_exp": v_d, "result": r, "t0": t_d[0], "table": rows}
