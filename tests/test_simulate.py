@@ -152,6 +152,21 @@ def test_dry_rebound_equals_restitution(runs, mode, e):
     assert ev["rebound_normal_speed"] / ev["impact_normal_speed"] == pytest.approx(e, abs=2e-3)
 
 
+def test_contact_onset_costs_few_rejected_trials():
+    """The delta^(1/4) dashpot (19) makes the solution non-smooth at contact onset; a repeated
+    rejection shrinks at the order its two trials show, so one impact costs 4 rejected trials
+    (12 with the fixed fifth-order shrink) for the same accepted steps."""
+    from orelift.config import load_case
+
+    r = simulate(load_case(None, {
+        "domain": "plane_wall", "forces.drag": False, "forces.lift": False, "forces.added_mass": False,
+        "forces.pressure_gradient": False, "release.z": 0.01, "release.vz": -1.0, "run.duration": 0.02,
+        "contact.restitution": 0.8}))
+    assert len(r.events) == 1
+    assert r.events["rebound_normal_speed"].iloc[0] == pytest.approx(0.8 * r.events["impact_normal_speed"].iloc[0], abs=2e-3)
+    assert r.timing["rejected_steps"] <= 5
+
+
 @pytest.mark.parametrize("angle", [0, 30, 60, 85])
 def test_dry_oblique_frictional_impact_never_gains_energy(runs, angle):
     v = 0.5

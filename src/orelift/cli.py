@@ -254,7 +254,7 @@ def config_show(config: ConfigArg = None, set_: SetOpt = None, debug: DebugOpt =
 def main() -> None:
     """The console script. Start-up creates about a million long-lived objects (numba, pandas,
     matplotlib): the collector runs less often, and at exit it leaves them to the process teardown
-    (``gc.freeze``) instead of a final full collection; together ~0.4 s of a 3 s ``orelift run``."""
+    (``gc.freeze``) instead of a final full collection; together 0.5 s of a 3 s ``orelift run``."""
     gc.set_threshold(50_000, 20, 20)
     try:
         app()

@@ -1,8 +1,8 @@
 """Array views without a reference count, for the compiled hot loop.
 
 Every array that numba passes to a function that it does not inline is reference counted with
-an atomic increment and decrement (the NRT meminfo); in the integrator these atomics cost about a
-third of the run time. A view whose meminfo is null skips them. Such a view does not keep its
+an atomic increment and decrement (the NRT meminfo); without them the collision benchmark runs in
+33 ms instead of 40 ms. A view whose meminfo is null skips them. Such a view does not keep its
 memory alive: take it only of an array that a caller up the stack holds for the whole call (an
 argument of the function taking the view).
 """
