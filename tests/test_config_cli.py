@@ -128,3 +128,15 @@ def test_run_writes_outputs_and_json(tmp_path):
     res = runner.invoke(app, args)
     assert res.exit_code == 2 and "--force" in res.output
     assert runner.invoke(app, [*args, "--force"]).exit_code == 0
+
+
+def test_wide_record_tables_are_printed_one_row_per_field():
+    from orelift.cli import _record_table
+
+    wide = [{"bounce": k, **{f"q{i}": 0.1 * i * k for i in range(8)}} for k in (1, 2, 3)]
+    table = _record_table("wide", wide)
+    assert [c.header for c in table.columns] == ["bounce", "1", "2", "3"]
+    assert table.row_count == 8
+    narrow = [{"a": 1, "b": 2.0}, {"a": 2, "b": 3.0}]
+    table = _record_table("narrow", narrow)
+    assert [c.header for c in table.columns] == ["a", "b"] and table.row_count == 2

@@ -233,16 +233,34 @@ def validate(
                               f"{c.tolerance:.2g} {c.mode}", "[green]PASS[/]" if c.passed else "[red]FAIL[/]")
             console.print(table)
         for name, rows in tables.items():
-            table = Table(title=name)
-            for col in rows[0]:
-                table.add_column(col)
-            for row in rows:
-                table.add_row(*(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values()))
-            console.print(table)
+            console.print(_record_table(name, rows))
         n_fail = sum(not c.passed for c in checks)
         console.print(f"{len(checks) - n_fail} of {len(checks)} checks passed; validation.json and figures in {out}/")
     if any(not c.passed for c in checks):
         raise typer.Exit(1)
+
+
+def _record_table(title: str, rows: list[dict]) -> Table:
+    """Records as a table: one row each, or one row per field when the records have more fields
+    than a terminal has room for."""
+
+    def fmt(v):
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    table = Table(title=title)
+    if len(rows[0]) <= 6:
+        for col in rows[0]:
+            table.add_column(col)
+        for row in rows:
+            table.add_row(*(fmt(v) for v in row.values()))
+        return table
+    first, *fields = rows[0]
+    table.add_column(first)
+    for row in rows:
+        table.add_column(fmt(row[first]), justify="right")
+    for field in fields:
+        table.add_row(field, *(fmt(row[field]) for row in rows))
+    return table
 
 
 @config_app.command("show")
