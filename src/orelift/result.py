@@ -38,22 +38,22 @@ STEP_GUARD = 50  # a contact step above t_c / 50 is reported (LIGGGHTS' fix chec
 
 def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
     """One row per wall contact, with its phase in the riser period and its duration."""
-    df = pd.DataFrame({name: events[:, col] for name, (col, _, _) in EVENT_COLUMNS.items()})
+    cols = {name: events[:, col] for name, (col, _, _) in EVENT_COLUMNS.items()}
     mot = case.riser.motion
-    df["phase"] = np.mod(mot.frequency * df["t_start"] + mot.phase / (2 * math.pi), 1.0)
-    df["duration"] = df["t_end"] - df["t_start"]
-    df["steps"] = df["steps"].astype(int)
-    df["step_ok"] = df["max_step"] <= df["hertz_time"] / STEP_GUARD
-    return df
+    cols["phase"] = np.mod(mot.frequency * cols["t_start"] + mot.phase / (2 * math.pi), 1.0)
+    cols["duration"] = cols["t_end"] - cols["t_start"]
+    cols["steps"] = cols["steps"].astype(int)
+    cols["step_ok"] = cols["max_step"] <= cols["hertz_time"] / STEP_GUARD
+    return pd.DataFrame(cols, copy=False)  # built whole: adding columns to a frame costs ~0.2 ms each
 
 
 def step_warnings(events: pd.DataFrame) -> list[str]:
     """One warning per run whose contact steps exceeded t_c/50 (the contact is under-resolved)."""
-    bad = events[~events["step_ok"]]
-    if not len(bad):
+    ok = events["step_ok"].to_numpy()
+    if ok.all():
         return []
-    worst = (bad["max_step"] / bad["hertz_time"]).max()
-    return [f"{len(bad)} of {len(events)} contacts were stepped coarser than t_c/{STEP_GUARD} "
+    worst = (events["max_step"].to_numpy() / events["hertz_time"].to_numpy())[~ok].max()
+    return [f"{np.count_nonzero(~ok)} of {len(events)} contacts were stepped coarser than t_c/{STEP_GUARD} "
             f"(largest step {worst:.3g} t_c): reduce solver.paper_contact_step or raise solver.contact_steps"]
 
 

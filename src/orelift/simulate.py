@@ -75,20 +75,21 @@ def merge_contact_states(t, samples, events):
     """Insert the states at every contact start and end into the sampled series (sorted), so that
     the extremes at the velocity jumps of a contact are in the series; the history force there is
     interpolated from the neighbouring samples."""
-    extra_t, extra_y = [], []
     t_min = t[0] if len(t) else 0.0
-    for ev in events:
-        for col_t, col_y in ((E_T_START, E_Y_START), (E_T_END, E_Y_END)):
-            if np.isfinite(ev[col_t]) and ev[col_t] >= t_min:
-                y = np.zeros(N_SAMPLE)
-                y[:6] = ev[col_y:col_y + 6]
-                y[N_STATE:] = [np.interp(ev[col_t], t, samples[:, N_STATE + i]) for i in range(3)]
-                extra_t.append(ev[col_t])
-                extra_y.append(y)
-    if not extra_t:
+    times, states = [], []
+    for col_t, col_y in ((E_T_START, E_Y_START), (E_T_END, E_Y_END)):
+        keep = np.isfinite(events[:, col_t]) & (events[:, col_t] >= t_min)
+        times.append(events[keep, col_t])
+        states.append(events[keep, col_y:col_y + 6])
+    extra_t = np.concatenate(times)
+    if not len(extra_t):
         return t, samples
+    extra_y = np.zeros((len(extra_t), N_SAMPLE))
+    extra_y[:, :6] = np.concatenate(states)
+    for i in range(3):
+        extra_y[:, N_STATE + i] = np.interp(extra_t, t, samples[:, N_STATE + i])
     t_all = np.concatenate([t, extra_t])
-    y_all = np.vstack([samples, np.array(extra_y)])
+    y_all = np.vstack([samples, extra_y])
     order = np.argsort(t_all, kind="stable")
     return t_all[order], y_all[order]
 
