@@ -50,9 +50,13 @@ def per_period(s: Series, t_start: float, period: float, n: int, phase0: float) 
     the phase lag of the lateral-velocity maximum behind the riser velocity maximum."""
     out = {k: np.empty(n) for k in ("x_pp", "vxre_pp", "vz_pp", "vz_mean", "phase")}
     omega = 2 * math.pi / period
+
+    def window(lo, hi):  # the samples with lo <= t <= hi (s.t is sorted)
+        return slice(np.searchsorted(s.t, lo, "left"), np.searchsorted(s.t, hi, "right"))
+
     for j in range(n):
         a, b = t_start + j * period, t_start + (j + 1) * period
-        m = (s.t >= a - 1e-12 * period) & (s.t <= b + 1e-12 * period)
+        m = window(a - 1e-12 * period, b + 1e-12 * period)
         out["x_pp"][j] = np.ptp(s.x_rel[m])
         out["vxre_pp"][j] = np.ptp(s.vx_rel[m])
         out["vz_pp"][j] = np.ptp(s.vz[m])
@@ -60,7 +64,7 @@ def per_period(s: Series, t_start: float, period: float, n: int, phase0: float) 
         # the riser velocity 2 pi f A cos(omega t + phi0) peaks at t_f; search +- T/2 around it
         k = math.ceil((omega * a + phase0) / (2 * math.pi) - 1e-12)
         t_f = (2 * math.pi * k - phase0) / omega
-        w = (s.t >= t_f - period / 2) & (s.t <= t_f + period / 2)
+        w = window(t_f - period / 2, t_f + period / 2)
         out["phase"][j] = _wrap((_peak_time(s.t[w], s.vx[w]) - t_f) / period)
     return out
 
