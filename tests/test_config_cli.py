@@ -68,6 +68,7 @@ BAD = [
     (["--set", "contact.restitution=-0.5"], "contact.restitution"),
     (["--set", "contact.friction=-0.1"], "contact.friction"),
     (["--set", "riser.motion.frequency=0"], "riser.motion.frequency"),
+    (["--set", "riser.motion.amplitude_y=0.03"], "riser.motion.amplitude_y = 0.03 m needs riser.motion.kind"),
     (["--set", "riser.motion.amplitude=-0.1"], "riser.motion.amplitude"),
     (["--set", "particle.poisson_ratio=0.5"], "particle.poisson_ratio"),
     (["--set", "particle.diamter=0.01"], "did you mean 'particle.diameter'"),

@@ -5,7 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from orelift.physics.flow import PROFILE_POISEUILLE, PROFILE_POWER_LAW, axial_profile, riser_state
+from orelift.physics.flow import (
+    MOTION_FIGURE_EIGHT, MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW, axial_profile, riser_state,
+)
 
 U, R, N, EPS = 1.0, 0.05, 6.0, 0.01
 
@@ -62,8 +64,29 @@ def test_poiseuille_exact():
 def test_harmonic_motion_derivatives():
     amp, f, ph = 0.1, 1.3, 0.4
     t = np.linspace(0, 2, 7)
-    x, v, a = riser_state(0, amp, f, ph, t)
+    x, y, v, vy, a, ay = riser_state(MOTION_HARMONIC, amp, f, ph, 0.05, 0.2, t)
     w = 2 * np.pi * f
     np.testing.assert_allclose(x, amp * np.sin(w * t + ph))
     np.testing.assert_allclose(v, amp * w * np.cos(w * t + ph))
     np.testing.assert_allclose(a, -amp * w * w * np.sin(w * t + ph))
+    for zero in (y, vy, ay):  # y_c = 0 whatever the in-line parameters
+        np.testing.assert_array_equal(zero, 0.0)
+
+
+def test_figure_eight_motion_is_consistent_and_traces_a_figure_eight():
+    amp, f, ph, amp_y, ph_y = 0.1, 1.3, 0.4, 0.03, 0.2
+    t = np.linspace(0, 1 / f, 20001)
+    x, y, v, vy, a, ay = riser_state(MOTION_FIGURE_EIGHT, amp, f, ph, amp_y, ph_y, t)
+    x0, _, v0, _, a0, _ = riser_state(MOTION_HARMONIC, amp, f, ph, 0.0, 0.0, t)
+    np.testing.assert_array_equal(x, x0)  # the cross-flow component is the harmonic motion
+    np.testing.assert_array_equal(v, v0)
+    np.testing.assert_array_equal(a, a0)
+    np.testing.assert_allclose(y, amp_y * np.sin(4 * np.pi * f * t + ph_y))
+    # velocity and acceleration are the time derivatives (central differences, 2nd order)
+    dt = t[1] - t[0]
+    np.testing.assert_allclose(np.gradient(y, dt)[1:-1], vy[1:-1], atol=1e-6 * amp_y * f)
+    np.testing.assert_allclose(np.gradient(vy, dt)[1:-1], ay[1:-1], atol=1e-5 * amp_y * f * f)
+    # a figure of eight: half a period later x_c changes sign and y_c repeats
+    half = len(t) // 2
+    np.testing.assert_allclose(x[half:], -x[: half + 1], atol=1e-12)
+    np.testing.assert_allclose(y[half:], y[: half + 1], atol=1e-12)

@@ -37,13 +37,26 @@ class Fluid(_Section):
     viscosity: Positive = Field(1.0e-3, description="dynamic viscosity mu_f [Pa s]")
 
 
-class HarmonicMotion(_Section):
-    """Lateral riser motion x_c = A sin(2 pi f t + phi0), y_c = 0 (paper eq. 29)."""
+class RiserMotion(_Section):
+    """Lateral riser motion: x_c = A sin(2 pi f t + phi0), y_c = 0 ("harmonic", paper eq. 29), or
+    with the in-line component of vortex-induced vibration at twice the frequency,
+    y_c = A_y sin(4 pi f t + phi_y), so that the axis traces a figure of eight ("figure_eight")."""
 
-    kind: Literal["harmonic"] = "harmonic"
+    kind: Literal["harmonic", "figure_eight"] = "harmonic"
     amplitude: NonNegative = Field(0.1, description="A_m [m]")
     frequency: Positive = Field(1.0, description="f [Hz]")
     phase: Finite = Field(0.0, description="phi0 [rad]")
+    amplitude_y: NonNegative = Field(0.0, description="A_y [m] of the in-line motion at 2f (figure_eight)")
+    phase_y: Finite = Field(0.0, description="phi_y [rad] of the in-line motion (figure_eight)")
+
+    @model_validator(mode="after")
+    def _in_line_only_for_figure_eight(self) -> RiserMotion:
+        if self.kind == "harmonic" and self.amplitude_y != 0.0:
+            raise ValueError(
+                f"riser.motion.amplitude_y = {self.amplitude_y:g} m needs riser.motion.kind = 'figure_eight' "
+                "(the harmonic motion has y_c = 0)"
+            )
+        return self
 
 
 class Riser(_Section):
@@ -66,7 +79,7 @@ class Riser(_Section):
     )
     youngs_modulus: Positive = Field(200.0e9, description="E_w [Pa]")
     poisson_ratio: Poisson = Field(0.3, description="nu_w [-]")
-    motion: HarmonicMotion = Field(default_factory=HarmonicMotion)
+    motion: RiserMotion = Field(default_factory=RiserMotion)
 
 
 class Particle(_Section):
@@ -312,7 +325,7 @@ def _format_error(exc: ValidationError) -> str:
             close = difflib.get_close_matches(key, config_keys(), n=1, cutoff=0.6)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             lines.append(f"unknown key '{key}'{hint}")
-        elif not key:
+        elif not key or err["type"] == "value_error":  # the model validators' messages name their keys
             lines.append(err["msg"].removeprefix("Value error, "))
         else:
             desc = _description(err["loc"])

@@ -65,12 +65,14 @@ def build_dataset(case, t, states, riser, forces, in_contact, events) -> xr.Data
             "particle_position": (("time", "component"), states[:, :3], {"units": "m"}),
             "particle_velocity": (("time", "component"), states[:, 3:6], {"units": "m/s"}),
             "riser_position": ("time", riser[:, 0], {"units": "m", "long_name": "axis x_c"}),
-            "riser_velocity": ("time", riser[:, 1], {"units": "m/s", "long_name": "axis u_cx"}),
+            "riser_velocity": ("time", riser[:, 2], {"units": "m/s", "long_name": "axis u_cx"}),
+            "riser_position_y": ("time", riser[:, 1], {"units": "m", "long_name": "axis y_c"}),
+            "riser_velocity_y": ("time", riser[:, 3], {"units": "m/s", "long_name": "axis u_cy"}),
             "relative_displacement": (
                 "time", states[:, 0] - riser[:, 0], {"units": "m", "long_name": "x_p - x_c"},
             ),
             "relative_lateral_velocity": (
-                "time", states[:, 3] - riser[:, 1], {"units": "m/s", "long_name": "v_px - u_cx"},
+                "time", states[:, 3] - riser[:, 2], {"units": "m/s", "long_name": "v_px - u_cx"},
             ),
             "force": (("time", "term", "component"), forces, {"units": "N"}),
             "in_contact": ("time", in_contact.astype(np.int8), {"long_name": "wall contact flag"}),

@@ -19,9 +19,8 @@ from orelift.core import status
 from orelift.core.integrator import (
     E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
-from orelift.core.params import N_SAMPLE, N_STATE, O_MOTION, history_table, initial_state, pack
+from orelift.core.params import N_SAMPLE, N_STATE, history_table, initial_state, pack, riser_motion
 from orelift.core.rhs import force_history, overlap
-from orelift.physics.flow import riser_state
 from orelift.result import Result, build_dataset, events_table, step_warnings
 
 
@@ -110,12 +109,12 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
     done = np.isfinite(samples[:, 0])
     t, states = merge_contact_states(prep.t_out[done], samples[done], events)
     mot = case.riser.motion
-    riser = np.column_stack(riser_state(prep.o[O_MOTION], mot.amplitude, mot.frequency, mot.phase, t))
+    riser = np.column_stack(riser_motion(case, t))  # x_c, y_c, u_cx, u_cy, a_cx, a_cy
 
     metrics, drift, transient = None, math.nan, None
     name = status.NAMES[int(code)]
     if code == status.OK and case.domain == "riser":  # the metrics (30)-(34) are the riser's
-        series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 1],
+        series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 2],
                         vx=states[:, 3], vz=states[:, 5])
         metrics, drift = compute_metrics(
             series, events[:, E_T_START], prep.t_end, case.period, case.run.averaging_periods,

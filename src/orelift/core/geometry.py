@@ -6,30 +6,30 @@ import math
 
 from orelift._jit import kernel
 from orelift.core.params import (
-    DOMAIN_PLANE_WALL, DOMAIN_UNBOUNDED, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_DP, P_EPS, P_FREQ, P_N, P_PHASE,
-    P_RADIUS, P_U,
+    DOMAIN_PLANE_WALL, DOMAIN_UNBOUNDED, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_AMP_Y, P_DP, P_EPS, P_FREQ, P_N,
+    P_PHASE, P_PHASE_Y, P_RADIUS, P_U,
 )
 from orelift.physics.flow import axial_profile, riser_state
 
 
 @kernel
 def axis(t, p, o):
-    """Riser axis position, velocity and acceleration in x at time t."""
-    return riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], t)
+    """Riser axis position, velocity and acceleration at time t: (x_c, y_c, u_cx, u_cy, a_cx, a_cy)."""
+    return riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], p[P_AMP_Y], p[P_PHASE_Y], t)
 
 
 @kernel
 def wall(t, y, p, o):
     """:func:`wall_at` with the riser axis at time t."""
-    xc, vcx, _ = axis(t, p, o)
-    return wall_at(y, xc, vcx, p, o)
+    xc, yc, vcx, vcy, _, _ = axis(t, p, o)
+    return wall_at(y, xc, yc, vcx, vcy, p, o)
 
 
 @kernel
-def wall_at(y, xc, vcx, p, o):
+def wall_at(y, xc, yc, vcx, vcy, p, o):
     """Overlap delta (20) (> 0 in contact), unit normal n pointing from the wall into the fluid
     (from the particle centre towards the riser axis, (16)), and the wall velocity, for the riser
-    axis at (xc, 0) moving at vcx.
+    axis at (xc, yc) moving at (vcx, vcy).
 
     Returns (delta, nx, ny, nz, wall_vx, wall_vy, wall_vz)."""
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:  # wall z = 0, particle above it
@@ -37,32 +37,32 @@ def wall_at(y, xc, vcx, p, o):
     if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
         return -math.inf, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
     dx = y[0] - xc
-    dy = y[1]
+    dy = y[1] - yc
     r = math.hypot(dx, dy)
     delta = r - (p[P_RADIUS] - 0.5 * p[P_DP])
     if r == 0.0:
-        return delta, 1.0, 0.0, 0.0, vcx, 0.0, 0.0
+        return delta, 1.0, 0.0, 0.0, vcx, vcy, 0.0
     inv_r = 1.0 / r
-    return delta, -dx * inv_r, -dy * inv_r, 0.0, vcx, 0.0, 0.0
+    return delta, -dx * inv_r, -dy * inv_r, 0.0, vcx, vcy, 0.0
 
 
 @kernel
 def fluid(t, y, p, o):
     """:func:`fluid_at` with the riser axis at time t."""
-    xc, vcx, acx = axis(t, p, o)
-    return fluid_at(y, xc, vcx, acx, p, o)
+    xc, yc, vcx, vcy, acx, acy = axis(t, p, o)
+    return fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
 
 
 @kernel
-def fluid_at(y, xc, vcx, acx, p, o):
+def fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o):
     """Undisturbed fluid at the particle centre: velocity (ux, uy, uz), the offset (dx, dy) from
     the axis, g = u_z'(r)/r (so grad u_z = g (dx, dy, 0)), the Laplacian of u_z, and the fluid
-    acceleration Du/Dt = (ax, 0, 0) (MODEL.md section 1). Quiescent in the plane-wall domain."""
+    acceleration Du/Dt = (ax, ay, 0) (MODEL.md section 1). Quiescent in the plane-wall domain."""
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
-        return vcx, 0.0, p[P_U], 0.0, 0.0, 0.0, 0.0, acx
+        return vcx, vcy, p[P_U], 0.0, 0.0, 0.0, 0.0, acx, acy
     dx = y[0] - xc
-    dy = y[1]
+    dy = y[1] - yc
     uz, g, lap = axial_profile(o[O_PROFILE], p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], math.hypot(dx, dy))
-    return vcx, 0.0, uz, dx, dy, g, lap, acx
+    return vcx, vcy, uz, dx, dy, g, lap, acx, acy

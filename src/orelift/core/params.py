@@ -15,7 +15,9 @@ from orelift.physics.restitution import damping_from_restitution
 from orelift.physics.drag import (
     DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, haberman_sayre, wall_factor_f1, wall_factor_f2,
 )
-from orelift.physics.flow import MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW
+from orelift.physics.flow import (
+    MOTION_FIGURE_EIGHT, MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW, riser_state,
+)
 
 GRAVITY = 9.81
 
@@ -24,9 +26,9 @@ GRAVITY = 9.81
     P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR,
-) = range(31)
-N_PARAMS = 31
+    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_AMP_Y, P_PHASE_Y,
+) = range(33)
+N_PARAMS = 33
 
 # integer options
 (
@@ -54,7 +56,7 @@ N_SAMPLE = N_STATE + 3
 
 _DRAG_CODES = {"paper": DRAG_PAPER, "clift_gauvin": DRAG_CLIFT_GAUVIN, "stokes": DRAG_STOKES}
 _PROFILE_CODES = {"power_law": PROFILE_POWER_LAW, "poiseuille": PROFILE_POISEUILLE}
-_MOTION_CODES = {"harmonic": MOTION_HARMONIC}
+_MOTION_CODES = {"harmonic": MOTION_HARMONIC, "figure_eight": MOTION_FIGURE_EIGHT}
 
 
 def particle_mass(case: Case) -> float:
@@ -115,6 +117,8 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     p[P_AMP] = rs.motion.amplitude
     p[P_FREQ] = rs.motion.frequency
     p[P_PHASE] = rs.motion.phase
+    p[P_AMP_Y] = rs.motion.amplitude_y
+    p[P_PHASE_Y] = rs.motion.phase_y
     p[P_DP] = pt.diameter
     p[P_RHO_P] = pt.density
     p[P_KN] = c["kn"]
@@ -161,34 +165,36 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     return p, o
 
 
+def riser_motion(case: Case, t):
+    """(x_c, y_c, u_cx, u_cy, a_cx, a_cy) of the case's riser axis at time(s) t."""
+    m = case.riser.motion
+    return riser_state(_MOTION_CODES[m.kind], m.amplitude, m.frequency, m.phase, m.amplitude_y, m.phase_y, t)
+
+
 def initial_state(case: Case) -> np.ndarray:
     """Release at the configured offset from the axis and velocity relative to the local fluid."""
-    from orelift.physics.flow import axial_profile, riser_state
+    from orelift.physics.flow import axial_profile
 
     y0 = np.zeros(N_STATE)
-    if case.domain == "unbounded":  # uniform flow u(t) = (u_cx(t), 0, U)
-        _, vc, _ = riser_state(_MOTION_CODES[case.riser.motion.kind], case.riser.motion.amplitude,
-                               case.riser.motion.frequency, case.riser.motion.phase, 0.0)
+    xc, yc, vcx, vcy, _, _ = riser_motion(case, 0.0)
+    if case.domain == "unbounded":  # uniform flow u(t) = (u_cx(t), u_cy(t), U)
         y0[:3] = case.release.x, case.release.y, case.release.z
-        y0[3:6] = vc + case.release.vx, case.release.vy, case.riser.axial_velocity + case.release.vz
+        y0[3:6] = vcx + case.release.vx, vcy + case.release.vy, case.riser.axial_velocity + case.release.vz
         return y0
     if case.domain == "plane_wall":  # quiescent fluid: the release velocity is the velocity
         y0[:3] = case.release.x, case.release.y, case.release.z
         y0[3:6] = case.release.vx, case.release.vy, case.release.vz
         return y0
     rs = case.riser
-    xc, vc, _ = riser_state(
-        _MOTION_CODES[rs.motion.kind], rs.motion.amplitude, rs.motion.frequency, rs.motion.phase, 0.0
-    )
     r = math.hypot(case.release.x, case.release.y)
     uz, _, _ = axial_profile(
         _PROFILE_CODES[rs.profile], rs.axial_velocity, rs.diameter / 2, rs.profile_exponent,
         rs.axis_smoothing, r,
     )
     y0[0] = xc + case.release.x
-    y0[1] = case.release.y
+    y0[1] = yc + case.release.y
     y0[2] = case.release.z
-    y0[3] = vc + case.release.vx
-    y0[4] = case.release.vy
+    y0[3] = vcx + case.release.vx
+    y0[4] = vcy + case.release.vy
     y0[5] = uz + case.release.vz
     return y0

@@ -40,8 +40,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     vol = math.pi / 6.0 * dp * dp * dp
     m_p = p[P_RHO_P] * vol
 
-    xc, vcx, acx = axis(t, p, o)
-    ux, uy, uz, dx, dy, g, lap, acx = fluid_at(y, xc, vcx, acx, p, o)
+    xc, yc, vcx, vcy, acx, acy = axis(t, p, o)
+    ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
     r = math.hypot(dx, dy)
 
     # slip w = u - v and the fluid derivatives (MODEL.md section 1)
@@ -67,6 +67,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
         terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)
     if o[O_PRESSURE]:
         terms[T_PRESSURE, 0] = rho * vol * acx
+        terms[T_PRESSURE, 1] = rho * vol * acy
         terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
     if o[O_GRAVITY]:
         terms[T_GRAVITY, 2] = -(p[P_RHO_P] - rho) * vol * p[P_G]
@@ -77,7 +78,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     dydt[7] = 0.0
     dydt[8] = 0.0
     if o[O_CONTACT] and in_contact:
-        delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, vcx, p, o)
+        delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
         if delta > 0.0:
             fx, fy, fz, dydt[6], dydt[7], dydt[8], _ = contact_force(
                 delta, nx, ny, nz, y[3] - vwx, y[4] - vwy, y[5] - vwz, y[6], y[7], y[8],
@@ -104,7 +105,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
         total = 0.0
         for k in range(terms.shape[0]):
             total += terms[k, i]
-        a_fluid = acx if i == 0 else (az_fluid if i == 2 else 0.0)
+        a_fluid = acx if i == 0 else (acy if i == 1 else az_fluid)
         a = (total + am * a_fluid) * inv_m
         dydt[3 + i] = a
         terms[T_ADDED_MASS, i] = -am * (a - a_fluid)
@@ -130,12 +131,12 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
 @kernel
 def slip_and_rate(t, y, dydt, p, o):
     """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (MODEL.md 1)."""
-    ux, uy, uz, dx, dy, g, _, acx = fluid(t, y, p, o)
+    ux, uy, uz, dx, dy, g, _, acx, acy = fluid(t, y, p, o)
     w = np.empty(3)
     rate = np.empty(3)
     w[0], w[1], w[2] = ux - y[3], uy - y[4], uz - y[5]
     rate[0] = acx - dydt[3]
-    rate[1] = -dydt[4]
+    rate[1] = acy - dydt[4]
     rate[2] = g * ((y[3] - ux) * dx + (y[4] - uy) * dy) - dydt[5]
     return w, rate
 

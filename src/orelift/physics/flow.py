@@ -10,21 +10,28 @@ import numpy as np
 from orelift._jit import kernel
 
 MOTION_HARMONIC = 0
+MOTION_FIGURE_EIGHT = 1
 
 PROFILE_POWER_LAW = 0
 PROFILE_POISEUILLE = 1
 
 
 @kernel
-def riser_state(code, amplitude, frequency, phase, t):
-    """Axis position, velocity and acceleration in x at time t (eq. 29; y_c = 0).
+def riser_state(code, amplitude, frequency, phase, amplitude_y, phase_y, t):
+    """Axis position, velocity and acceleration at time t: (x_c, y_c, u_cx, u_cy, a_cx, a_cy).
 
-    ``code`` selects the motion law; only the harmonic law x_c = A sin(2 pi f t + phi0) exists now.
+    Harmonic (eq. 29): x_c = A sin(2 pi f t + phi0), y_c = 0. Figure of eight: the same x_c and the
+    in-line y_c = A_y sin(4 pi f t + phi_y) of vortex-induced vibration.
     """
     w = 2.0 * np.pi * frequency
     s = np.sin(w * t + phase)
     c = np.cos(w * t + phase)
-    return amplitude * s, amplitude * w * c, -amplitude * w * w * s
+    yc, vcy, acy = 0.0 * s, 0.0 * s, 0.0 * s  # zeros of the type of t (float or array)
+    if code == MOTION_FIGURE_EIGHT:
+        sy = np.sin(2.0 * w * t + phase_y)
+        cy = np.cos(2.0 * w * t + phase_y)
+        yc, vcy, acy = amplitude_y * sy, 2.0 * w * amplitude_y * cy, -4.0 * w * w * amplitude_y * sy
+    return amplitude * s, yc, amplitude * w * c, vcy, -amplitude * w * w * s, acy
 
 
 @kernel
