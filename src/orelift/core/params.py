@@ -16,7 +16,7 @@ from orelift.physics.drag import (
     DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, haberman_sayre, wall_factor_f1, wall_factor_f2,
 )
 from orelift.physics.flow import (
-    MOTION_FIGURE_EIGHT, MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW, riser_state,
+    MOTION_FIGURE_EIGHT, MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW, axial_profile, riser_state,
 )
 
 GRAVITY = 9.81
@@ -173,8 +173,6 @@ def riser_motion(case: Case, t):
 
 def initial_state(case: Case) -> np.ndarray:
     """Release at the configured offset from the axis and velocity relative to the local fluid."""
-    from orelift.physics.flow import axial_profile
-
     y0 = np.zeros(N_STATE)
     xc, yc, vcx, vcy, _, _ = riser_motion(case, 0.0)
     if case.domain == "unbounded":  # uniform flow u(t) = (u_cx(t), u_cy(t), U)
