@@ -148,3 +148,18 @@ def test_failing_case_is_recorded_and_the_rest_continue(tmp_path):
     assert status[(20, 1.0)] == status[(20, 1.5)] == "max_steps"
     assert {status[(50000000, 1.0)], status[(50000000, 1.5)]} <= {"ok", "not_settled"}
     assert np.isnan(ds["xr_am_over_D"].values[ds["status"].values == "max_steps"]).all()
+
+
+def test_text_axis_is_stored_as_strings_without_warnings(tmp_path):
+    """A model choice as an axis (here the riser motion kind) is a variable-length string array, like
+    status: no warning about an unspecified Zarr dtype, and the values read back as text."""
+    f = tmp_path / "s.toml"
+    f.write_text('[base]\n"run.periods" = 4\n"run.averaging_periods" = 2\n"riser.motion.amplitude_y" = 0.0\n'
+                 '[axes]\n"riser.motion.kind" = ["harmonic", "figure_eight"]\n')
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ds = sw.run(sw.load_spec(f), tmp_path / "s.zarr", workers=1)
+    assert list(ds["riser.motion.kind"].values) == ["harmonic", "figure_eight"]
+    assert ds["xr_am_over_D"].values[0] == ds["xr_am_over_D"].values[1]  # A_y = 0: the same motion

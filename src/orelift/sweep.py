@@ -149,8 +149,10 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
     n = len(rows)
     data = {}
     for key in spec.axes:
-        vals = [r[key] for r in rows]
-        data[key] = ("case", np.array(vals))
+        vals = np.array([r[key] for r in rows])
+        if vals.dtype.kind == "U":  # a text axis (a model choice): variable-length strings, as status
+            vals = vals.astype(object)
+        data[key] = ("case", vals)
     for m in (*METRICS, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
         data[m] = ("case", np.full(n, np.nan))
     data["steps"] = ("case", np.zeros(n, dtype=np.int64))
