@@ -23,6 +23,7 @@ def test_neutrally_buoyant_tracer_rides_with_the_translating_fluid():
     assert np.ptp(ds["riser_position_y"].to_numpy()) == pytest.approx(0.06, rel=1e-3)  # the axis moves in y
     np.testing.assert_allclose(pos[:, 0] - ds["riser_position"].to_numpy(), 0.01, atol=1e-8)
     np.testing.assert_allclose(pos[:, 1] - ds["riser_position_y"].to_numpy(), 0.005, atol=1e-8)
+    np.testing.assert_allclose(ds["axis_distance"], np.hypot(0.01, 0.005), atol=1e-8)
     assert len(r.events) == 0
 
 

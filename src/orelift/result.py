@@ -74,6 +74,10 @@ def build_dataset(case, t, states, riser, forces, in_contact, events) -> xr.Data
             "relative_lateral_velocity": (
                 "time", states[:, 3] - riser[:, 2], {"units": "m/s", "long_name": "v_px - u_cx"},
             ),
+            "axis_distance": (
+                "time", np.hypot(states[:, 0] - riser[:, 0], states[:, 1] - riser[:, 1]),
+                {"units": "m", "long_name": "distance of the particle centre from the riser axis"},
+            ),
             "force": (("time", "term", "component"), forces, {"units": "N"}),
             "in_contact": ("time", in_contact.astype(np.int8), {"long_name": "wall contact flag"}),
         },
