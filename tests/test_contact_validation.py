@@ -4,6 +4,7 @@ contact-step guard."""
 import json
 import math
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -59,6 +60,29 @@ def test_wet_restitution_per_impact():
     assert ev["restitution"].is_monotonic_decreasing  # slower impacts, lower St, more film loss
     dry = simulate(c.model_copy(update={"contact": c.contact.model_copy(update={"restitution_model": "dry"})}))
     assert (dry.events["restitution"] == 0.97).all()
+
+
+def test_wet_model_is_the_same_on_both_backends_and_in_the_reported_force():
+    """The per-impact dashpot of the wet model is set by the contact record both backends share,
+    and the force time series recomputes the contact force with each contact's own dashpot."""
+    c = load_case(None, {"domain": "plane_wall", "particle.diameter": 0.003, "particle.density": 7800.0,
+                         "fluid.density": 935.0, "fluid.viscosity": 0.01, "forces.drag_law": "clift_gauvin",
+                         "release.z": 0.005, "release.vz": -0.5, "contact.restitution": 0.97,
+                         "contact.restitution_model": "wet_legendre2005", "run.duration": 0.02,
+                         "run.output_step": 1e-7})
+    fast, ref = simulate(c), simulate(c, backend="scipy")
+    e_fast, e_ref = fast.events.iloc[0], ref.events.iloc[0]
+    assert e_ref["restitution"] == pytest.approx(e_fast["restitution"], rel=1e-6)
+    assert e_ref["rebound_normal_speed"] == pytest.approx(e_fast["rebound_normal_speed"], rel=1e-3)
+    # the reported contact force's impulse is the momentum change over the contact (the fluid
+    # forces act for ~1e-5 s only); with the dry dashpot it is 1.7 % smaller
+    ds = fast.dataset
+    t = ds["time"].to_numpy()
+    fz = ds["force"].sel(term="contact", component="z").to_numpy()
+    inside = (t > e_fast["t_start"]) & (t < e_fast["t_end"])
+    impulse = np.trapezoid(fz[inside], t[inside])
+    m_eff = (7800.0 + 935.0 / 2) * math.pi * 0.003**3 / 6  # added mass moves with the sphere (eq. 2)
+    assert impulse == pytest.approx(m_eff * (e_fast["impact_normal_speed"] + e_fast["rebound_normal_speed"]), rel=0.005)
 
 
 def test_coarse_contact_step_is_reported():

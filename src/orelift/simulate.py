@@ -17,7 +17,7 @@ from orelift.analysis.metrics import Series, compute_metrics, transient_periods
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.integrator import (
-    E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
+    E_DASHPOT, E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
 from orelift.core.params import N_SAMPLE, N_STATE, history_table, initial_state, pack, riser_motion
 from orelift.core.rhs import force_history, overlap
@@ -93,12 +93,13 @@ def merge_contact_states(t, samples, events):
     return t_all[order], y_all[order]
 
 
-def in_contact_mask(t, events):
-    mask = np.zeros(len(t), dtype=np.bool_)
+def contact_dashpot(t, events):
+    """Per sample, the dashpot constant of the contact it lies in (NaN outside contacts)."""
+    dashpot = np.full(len(t), np.nan)
     for ev in events:
         end = ev[E_T_END] if np.isfinite(ev[E_T_END]) else np.inf
-        mask |= (t > ev[E_T_START]) & (t < end)
-    return mask
+        dashpot[(t > ev[E_T_START]) & (t < end)] = ev[E_DASHPOT]
+    return dashpot
 
 
 def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall, backend, y_final,
@@ -136,8 +137,9 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
     }
     ds = None
     if keep_series:
-        contact_mask = in_contact_mask(t, events)
-        forces = force_history(t, states, contact_mask, prep.p, prep.o)
+        dashpot = contact_dashpot(t, events)
+        contact_mask = np.isfinite(dashpot)
+        forces = force_history(t, states, dashpot, prep.p, prep.o)
         ds = build_dataset(case, t, states, riser, forces, contact_mask, events)
     table = events_table(case, events)
     failure = None

@@ -22,6 +22,7 @@ from orelift.core.params import (
 )
 from orelift.core.geometry import wall
 from orelift.core.rhs import force_terms, overlap, slip_and_rate
+from orelift.physics.contact import hertz_contact_time
 from orelift.physics.history import HS_G, HS_W, HS_W0, N_HS, commit
 from orelift.physics.restitution import damping_for
 
@@ -33,7 +34,8 @@ E_Y_START = 9  # 6 entries: position and velocity at contact start
 E_Y_END = 15  # 6 entries at contact end
 E_H_MAX = 21  # largest step taken in contact
 E_RESTITUTION = 22  # restitution the dashpot was set for at this impact (wet model: per impact)
-N_EVENT_FIELDS = 23
+E_DASHPOT = 23  # the dashpot constant C_n used through this contact
+N_EVENT_FIELDS = 24
 
 # counters returned alongside the status
 (C_STEPS, C_REJECTED, C_RHS, C_CONTACT_STEPS) = range(4)
@@ -167,25 +169,47 @@ def _normal_tangential(t, y, p, o):
 
 
 @kernel
-def impact_damping(p, o, speed):
-    """Restitution and dashpot constant for an impact at normal speed ``speed``: the dry e_n, or
-    e_n exp(-35/St), St = rho_p d v/(9 mu_f), with the wet model (Legendre et al. 2005)."""
-    e = p[P_E_DRY]
-    if o[O_WET]:
-        st = p[P_RHO_P] * p[P_DP] * max(speed, 1e-12) / (9.0 * p[P_MU_F])
-        e *= math.exp(-35.0 / st)
-    return e, damping_for(e, o[O_CLIPPED] == 1)
-
-
-@kernel
 def hertz_step(p, o, speed):
     """Contact step t_c / N from the Hertz contact time at normal impact speed ``speed``."""
     vol = math.pi * p[P_DP] ** 3 / 6.0
     mass = (p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)) * vol
-    r_eq = 0.5 * p[P_DP]
-    v = max(speed, 1e-9)
-    tc = 2.868 * (mass * mass / (r_eq * p[P_E_EQ] ** 2 * v)) ** 0.2
+    tc = hertz_contact_time(mass, 0.5 * p[P_DP], p[P_E_EQ], max(speed, 1e-9))
     return tc, tc / p[P_CONTACT_STEPS]
+
+
+@kernel
+def open_record(ev, ts, ys, p, o):
+    """Start the contact record ``ev`` at time ts, state ys; with the wet model (Legendre et al.
+    2005) set the dashpot constant p[P_CN] for this impact, e = e_n exp(-35/St),
+    St = rho_p d v/(9 mu_f). Returns the contact step t_c/N. Shared by both backends."""
+    vn, vt = _normal_tangential(ts, ys, p, o)
+    tc, h_contact = hertz_step(p, o, vn)
+    ev[:] = np.nan
+    ev[E_RESTITUTION] = p[P_E_DRY]
+    if o[O_WET]:
+        st = p[P_RHO_P] * p[P_DP] * max(vn, 1e-12) / (9.0 * p[P_MU_F])
+        ev[E_RESTITUTION] *= math.exp(-35.0 / st)
+        p[P_CN] = damping_for(ev[E_RESTITUTION], o[O_CLIPPED] == 1)
+    ev[E_DASHPOT] = p[P_CN]
+    ev[E_H_MAX] = 0.0
+    ev[E_T_START] = ts
+    ev[E_VN_IN] = vn
+    ev[E_VT_IN] = vt
+    ev[E_T_HERTZ] = tc
+    ev[E_MAX_OVERLAP] = 0.0
+    ev[E_STEPS] = 0.0
+    ev[E_Y_START:E_Y_START + 6] = ys[:6]
+    return h_contact
+
+
+@kernel
+def close_record(ev, te, ye, p, o):
+    """End the contact record ``ev`` at time te, state ye."""
+    vn, vt = _normal_tangential(te, ye, p, o)
+    ev[E_T_END] = te
+    ev[E_VN_OUT] = -vn
+    ev[E_VT_OUT] = vt
+    ev[E_Y_END:E_Y_END + 6] = ye[:6]
 
 
 @kernel
@@ -333,20 +357,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
         # contact records
         if start_at >= 0.0 and n_ev < events.shape[0]:
             dense(y, k, h, start_at, buf)
-            ts = t + start_at * h
-            vn, vt = _normal_tangential(ts, buf, p, o)
-            tc, h_contact = hertz_step(p, o, vn)
-            ev = events[n_ev]
-            ev[:] = np.nan
-            ev[E_RESTITUTION], p[P_CN] = impact_damping(p, o, vn)
-            ev[E_H_MAX] = 0.0
-            ev[E_T_START] = ts
-            ev[E_VN_IN] = vn
-            ev[E_VT_IN] = vt
-            ev[E_T_HERTZ] = tc
-            ev[E_MAX_OVERLAP] = 0.0
-            ev[E_STEPS] = 0.0
-            ev[E_Y_START:E_Y_START + 6] = buf[:6]
+            h_contact = open_record(events[n_ev], t + start_at * h, buf, p, o)
             touching = True
             n_ev += 1
         elif start_at >= 0.0:
@@ -374,13 +385,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
                 break
         if end_at >= 0.0 and touching:
             dense(y, k, h, end_at, buf)
-            te = t + end_at * h
-            vn, vt = _normal_tangential(te, buf, p, o)
-            ev = events[n_ev - 1]
-            ev[E_T_END] = te
-            ev[E_VN_OUT] = -vn
-            ev[E_VT_OUT] = vt
-            ev[E_Y_END:E_Y_END + 6] = buf[:6]
+            close_record(events[n_ev - 1], t + end_at * h, buf, p, o)
             touching = False
 
         counters[C_STEPS] += 1

@@ -26,6 +26,7 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist,
         raise NotImplementedError("the scipy backend has no history force; use the compiled backend")
     terms = np.zeros((N_TERMS, 3))
     no_hist, hs = np.zeros((0, 5)), np.zeros(N_HS)
+    p = p.copy()  # the wet contact model sets the dashpot constant at each impact
     margin = p[P_CONTACT_MARGIN]
     fixed = bool(o[O_FIXED_CONTACT_STEP])
 
@@ -52,20 +53,11 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist,
     h_contact = p[P_H_FREE]
     def start_record(ts, ys):
         nonlocal n_ev, h_contact
-        vn, vt = ig._normal_tangential(ts, ys, p, o)
-        tc, h_contact = ig.hertz_step(p, o, vn)
-        ev = events[n_ev]
-        ev[:] = np.nan
-        ev[[ig.E_T_START, ig.E_VN_IN, ig.E_VT_IN, ig.E_T_HERTZ]] = ts, vn, vt, tc
-        ev[ig.E_MAX_OVERLAP] = ev[ig.E_STEPS] = 0.0
-        ev[ig.E_Y_START:ig.E_Y_START + 6] = ys[:6]
+        h_contact = ig.open_record(events[n_ev], ts, ys, p, o)
         n_ev += 1
 
     def end_record(te, ye):
-        vn, vt = ig._normal_tangential(te, ye, p, o)
-        ev = events[n_ev - 1]
-        ev[[ig.E_T_END, ig.E_VN_OUT, ig.E_VT_OUT]] = te, -vn, vt
-        ev[ig.E_Y_END:ig.E_Y_END + 6] = ye[:6]
+        ig.close_record(events[n_ev - 1], te, ye, p, o)
 
     while t < t_end:
         if not in_phase:
@@ -108,6 +100,7 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist,
             inside = d > 0
             ev[ig.E_STEPS] += np.count_nonzero(inside)
             ev[ig.E_MAX_OVERLAP] = max(ev[ig.E_MAX_OVERLAP], d.max(initial=0.0))
+            ev[ig.E_H_MAX] = max(ev[ig.E_H_MAX], np.diff(sol.t).max(initial=0.0))
             if d.max(initial=0.0) > p[P_MAX_OVERLAP]:
                 y_final[:] = sol.y[:, -1]
                 return status.WALL_PENETRATION, n_ev, t_seg

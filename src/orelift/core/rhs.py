@@ -142,9 +142,10 @@ def slip_and_rate(t, y, dydt, p, o):
 
 
 @kernel
-def force_history(ts, samples, in_contact, p, o):
-    """Every force term (n, N_TERMS, 3) [N] at the output samples, for output; the history force
-    is the one recorded with each sample during the integration."""
+def force_history(ts, samples, dashpot, p, o):
+    """Every force term (n, N_TERMS, 3) [N] at the output samples, for output; ``dashpot`` is the
+    dashpot constant of the contact each sample lies in (NaN outside contacts: no contact force),
+    the history force the one recorded with each sample during the integration."""
     n = ts.shape[0]
     out = np.zeros((n, T_HISTORY + 1, 3))
     dydt = np.empty(N_STATE)
@@ -152,7 +153,11 @@ def force_history(ts, samples, in_contact, p, o):
     hs = np.zeros(N_HS)
     o_free = o.copy()
     o_free[O_HISTORY] = 0
+    p_contact = p.copy()
     for i in range(n):
-        force_terms(ts[i], samples[i, :N_STATE], p, o_free, in_contact[i], out[i], dydt, no_hist, hs)
+        in_contact = not math.isnan(dashpot[i])
+        if in_contact:
+            p_contact[P_CN] = dashpot[i]
+        force_terms(ts[i], samples[i, :N_STATE], p_contact, o_free, in_contact, out[i], dydt, no_hist, hs)
         out[i, T_HISTORY, :] = samples[i, N_STATE:N_STATE + 3]
     return out

@@ -25,6 +25,7 @@ def hertz_stiffness(e_eq, r_eq):
     return 4.0 / 3.0 * e_eq * math.sqrt(r_eq)
 
 
+@kernel
 def hertz_contact_time(mass, r_eq, e_eq, speed):
     """Elastic Hertz contact duration t_c = 2.868 (m^2/(R E*^2 v))^(1/5) (Johnson 1985)."""
     return 2.868 * (mass ** 2 / (r_eq * e_eq ** 2 * speed)) ** 0.2
