@@ -217,7 +217,7 @@ def validate(
         _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
     try:
         checks, tables = run_checks(only, out)
-    except ValueError as exc:
+    except ConfigError as exc:
         _fail(str(exc), debug)
     if json_out:
         keys = ("name", "case", "quantity", "expected", "obtained", "error", "tolerance", "passed")

@@ -49,15 +49,6 @@ class RiserMotion(_Section):
     amplitude_y: NonNegative = Field(0.0, description="A_y [m] of the in-line motion at 2f (figure_eight)")
     phase_y: Finite = Field(0.0, description="phi_y [rad] of the in-line motion (figure_eight)")
 
-    @model_validator(mode="after")
-    def _in_line_only_for_figure_eight(self) -> RiserMotion:
-        if self.kind == "harmonic" and self.amplitude_y != 0.0:
-            raise ValueError(
-                f"riser.motion.amplitude_y = {self.amplitude_y:g} m needs riser.motion.kind = 'figure_eight' "
-                "(the harmonic motion has y_c = 0)"
-            )
-        return self
-
 
 class Riser(_Section):
     """Rigid straight pipe with an axial flow profile that translates with the pipe."""
@@ -225,6 +216,12 @@ class Case(_Section):
     @model_validator(mode="after")
     def _geometry(self) -> "Case":
         d, D = self.particle.diameter, self.riser.diameter
+        motion = self.riser.motion
+        if motion.kind == "harmonic" and motion.amplitude_y != 0.0:
+            raise ValueError(
+                f"riser.motion.amplitude_y = {motion.amplitude_y:g} m needs riser.motion.kind = 'figure_eight' "
+                "(the harmonic motion has y_c = 0)"
+            )
         if self.domain == "riser" and self.riser.axial_velocity <= 0:
             raise ValueError(
                 f"riser.axial_velocity = {self.riser.axial_velocity:g} m/s must be > 0 in the riser domain"
@@ -325,7 +322,7 @@ def _format_error(exc: ValidationError) -> str:
             close = difflib.get_close_matches(key, config_keys(), n=1, cutoff=0.6)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             lines.append(f"unknown key '{key}'{hint}")
-        elif not key or err["type"] == "value_error":  # the model validators' messages name their keys
+        elif not key:
             lines.append(err["msg"].removeprefix("Value error, "))
         else:
             desc = _description(err["loc"])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from orelift.config import ConfigError
 from orelift.result import write_atomic
 from orelift.validation import Check
 
@@ -44,7 +45,7 @@ def select(only: list[str] | None) -> list[str]:
         return list(GROUPS)
     unknown = [o for o in only if o.split(".")[0] not in GROUPS]
     if unknown:
-        raise ValueError(f"--only {unknown[0]}: unknown check group; choose from {', '.join(GROUPS)}")
+        raise ConfigError(f"--only {unknown[0]}: unknown check group; choose from {', '.join(GROUPS)}")
     return [g for g in GROUPS if g in {o.split(".")[0] for o in only}]
 
 
