@@ -57,8 +57,9 @@ def step_warnings(events: pd.DataFrame) -> list[str]:
             f"(largest step {worst:.3g} t_c): reduce solver.paper_contact_step or raise solver.contact_steps"]
 
 
-def build_dataset(case, t, states, riser, forces, in_contact, events) -> xr.Dataset:
-    """CF-style Dataset: time series on ``time``, contact events on ``contact``."""
+def build_dataset(case, t, states, riser, forces, in_contact, table) -> xr.Dataset:
+    """CF-style Dataset: time series on ``time``, contact events (``table``, :func:`events_table`)
+    on ``contact``."""
     comp = ["x", "y", "z"]
     ds = xr.Dataset(
         {
@@ -87,7 +88,6 @@ def build_dataset(case, t, states, riser, forces, in_contact, events) -> xr.Data
             "term": list(TERMS),
         },
     )
-    table = events_table(case, events)
     for name, (_, units, desc) in EVENT_COLUMNS.items():
         ds[f"contact_{name}"] = ("contact", table[name].to_numpy(), {"units": units, "long_name": desc})
     ds["contact_phase"] = ("contact", table["phase"].to_numpy(), {"units": "1", "long_name": "phase in the riser period"})

@@ -135,13 +135,13 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
         "rhs_evaluations": int(counters[2]),
         "contact_steps": int(counters[3]),
     }
+    table = events_table(case, events)
     ds = None
     if keep_series:
         dashpot = contact_dashpot(t, events)
         contact_mask = np.isfinite(dashpot)
         forces = force_history(t, states, dashpot, prep.p, prep.o)
-        ds = build_dataset(case, t, states, riser, forces, contact_mask, events)
-    table = events_table(case, events)
+        ds = build_dataset(case, t, states, riser, forces, contact_mask, table)
     failure = None
     if code not in (status.OK,):
         failure = {"time_s": float(t_final), "position_m": [float(v) for v in y_final[:3]],

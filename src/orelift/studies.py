@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from orelift.analysis.metrics import METRIC_NAMES
 from orelift.config import Case, make_case
 
 S1_AMPLITUDES = {
@@ -64,8 +65,7 @@ def table(study: str, results) -> pd.DataFrame:
             "study": study,
             "f_star": c.f_star, "a_star": c.a_star, "beta": c.beta, "lam": c.lam,
             "status": r.status,
-            **{k: m.get(k) for k in ("xr_am_over_D", "phase", "vpxre_am_over_U", "vpz_ave_over_U",
-                                     "vpz_am_over_U", "collisions_per_period")},
+            **{k: m.get(k) for k in METRIC_NAMES},
             "collision_phases": list(m.get("collision_phases", [])),
             "settle_drift": r.settle_drift,
             "steps": r.timing["steps"],

@@ -22,11 +22,10 @@ import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from orelift import __version__
+from orelift.analysis.metrics import METRIC_NAMES
 from orelift.config import Case, ConfigError, apply_overrides, make_case, to_toml
 
 GROUPS = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam"}
-METRICS = ("xr_am_over_D", "phase", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U",
-           "collisions_per_period")
 EVENT_SUMMARY = ("n_contacts", "max_impact_normal_speed", "mean_impact_normal_speed", "max_overlap",
                  "mean_contact_duration")
 
@@ -132,7 +131,7 @@ def run_chunk(spec_json: str, start: int, stop: int) -> dict:
     rows = grid(spec)[start:stop]
     results = simulate_many([build_case(spec, r) for r in rows], keep="metrics")
     out = {"start": start, "stop": stop, "status": [r.status for r in results]}
-    for m in METRICS:
+    for m in METRIC_NAMES:
         out[m] = [np.nan if r.metrics is None else float(r.metrics[m]) for r in results]
     out["settle_drift"] = [r.settle_drift for r in results]
     out["steps"] = [r.timing["steps"] for r in results]
@@ -153,7 +152,7 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
         if vals.dtype.kind == "U":  # a text axis (a model choice): variable-length strings, as status
             vals = vals.astype(object)
         data[key] = ("case", vals)
-    for m in (*METRICS, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
+    for m in (*METRIC_NAMES, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
         data[m] = ("case", np.full(n, np.nan))
     data["steps"] = ("case", np.zeros(n, dtype=np.int64))
     data["status"] = ("case", np.array(["pending"] * n, dtype=object))  # variable-length strings
@@ -168,9 +167,9 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
 def _write(store: Path, result: dict, keep_events: bool):
     a, b = result["start"], result["stop"]
     region = {"case": slice(a, b)}
-    names = [*METRICS, "settle_drift", "steps", "status", *(EVENT_SUMMARY if keep_events else ())]
+    names = [*METRIC_NAMES, "settle_drift", "steps", *(EVENT_SUMMARY if keep_events else ())]
     part = xr.Dataset({k: ("case", np.asarray(result[k])) for k in names})
-    part["status"] = ("case", np.array(result["status"], dtype=object))
+    part["status"] = ("case", np.array(result["status"], dtype=object))  # variable-length strings
     part.to_zarr(store, region=region, mode="r+", consolidated=False)
     done = xr.Dataset({"done": ("case", np.ones(b - a, dtype=bool))})
     done.to_zarr(store, region=region, mode="r+", consolidated=False)
