@@ -41,7 +41,7 @@ def test_oblique_impacts_never_gain_energy():
 
 
 def test_riser_contact_converges_with_contact_step():
-    checks, _ = contact.riser_step_convergence()
+    checks = contact.riser_step_convergence()
     assert all(c.passed for c in checks), [(c.quantity, c.error) for c in checks]
 
 

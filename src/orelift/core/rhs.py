@@ -16,7 +16,7 @@ from orelift.core.params import (
 from orelift.core.geometry import axis, fluid, fluid_at, wall, wall_at
 from orelift.physics.contact import contact_force
 from orelift.physics.drag import drag_factor_walls
-from orelift.physics.history import HS_G, HS_T0, HS_W0, N_HS, history_integral, michaelides_roig
+from orelift.physics.history import HS_G, HS_W0, N_HS, history_integral, michaelides_roig
 from orelift.physics.lift import saffman_mei_coefficient
 
 
@@ -80,7 +80,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     if o[O_CONTACT] and in_contact:
         delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
         if delta > 0.0:
-            fx, fy, fz, dydt[6], dydt[7], dydt[8], _ = contact_force(
+            fx, fy, fz, dydt[6], dydt[7], dydt[8] = contact_force(
                 delta, nx, ny, nz, y[3] - vwx, y[4] - vwy, y[5] - vwz, y[6], y[7], y[8],
                 p[P_KN], p[P_KT0], p[P_CN], p[P_CT], p[P_M_DAMP], p[P_MU_C], o[O_CLIPPED],
             )
@@ -122,7 +122,7 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
         ch = michaelides_roig(re_p, slip, rate, dp)
     k = ch * 0.25 * dp * dp * math.sqrt(math.pi * p[P_RHO_F] * p[P_MU_F])
     ix, iy, iz = history_integral(hist, hs, t, wx, wy, wz)
-    impulsive = 1.0 / math.sqrt(max(t - hs[HS_T0], p[P_T_FLOOR]))
+    impulsive = 1.0 / math.sqrt(max(t, p[P_T_FLOOR]))  # the run starts at t = 0
     out[0] = k * (ix + hs[HS_W0] * impulsive)
     out[1] = k * (iy + hs[HS_W0 + 1] * impulsive)
     out[2] = k * (iz + hs[HS_W0 + 2] * impulsive)

@@ -20,7 +20,7 @@ def bracket(s1: pd.DataFrame) -> dict[float, tuple[float, float]]:
     return out
 
 
-def locate(s1: pd.DataFrame, base: Case | None = None, tol: float = 0.01, on_round=None) -> pd.DataFrame:
+def locate(s1: pd.DataFrame, base: Case | None = None, tol: float = 0.01) -> pd.DataFrame:
     """Bisect every bracket of :func:`bracket` until it is narrower than ``tol`` (in A_m/D); all
     frequencies advance together, one parallel batch per round. Returns f_star, a_lo, a_hi, a_star
     (the midpoint) per frequency."""
@@ -36,8 +36,6 @@ def locate(s1: pd.DataFrame, base: Case | None = None, tol: float = 0.01, on_rou
             hits = r.metrics is not None and r.metrics["collisions_per_period"] > 0
             lo, hi = brackets[f]
             brackets[f] = (lo, mids[f]) if hits else (mids[f], hi)
-        if on_round:
-            on_round()
     return pd.DataFrame(
         [{"f_star": f, "a_lo": lo, "a_hi": hi, "a_star": 0.5 * (lo + hi)} for f, (lo, hi) in sorted(brackets.items())]
     )

@@ -50,7 +50,7 @@ def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, ma
     loses its growth along the (tangent-plane) spring, so that the spring holds the Coulomb limit
     (the accumulated-displacement decision of MODEL.md 3, written as an ODE so that the compiled
     core and the SciPy reference integrate the same equations).
-    Returns (Fx, Fy, Fz, dxi_x, dxi_y, dxi_z, F_n) with F_n >= 0 when clipped.
+    Returns (Fx, Fy, Fz, dxi_x, dxi_y, dxi_z); F_n >= 0 when clipped.
     """
     vn = ux * nx + uy * ny + uz * nz
     root2 = math.sqrt(delta)
@@ -78,4 +78,4 @@ def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, ma
         w = min(max((q - 1.0 + SLIP_BAND) / SLIP_BAND, 0.0), 1.0)
         off = w * w * (3.0 - 2.0 * w) * along / s2
     return (fn * nx + scale * fx, fn * ny + scale * fy, fn * nz + scale * fz,
-            tx - off * sx, ty - off * sy, tz - off * sz, fn)
+            tx - off * sx, ty - off * sy, tz - off * sz)

@@ -29,12 +29,12 @@ from orelift._jit import kernel
 
 HIST_MODES_DY = 0.3  # trapezoidal step in y = ln p: kernel error ~exp(-pi^2/(2*0.3)) ~ 1e-7
 
-# scalar history state hs: committed time, start time, committed slip, its rate, initial slip
-HS_T, HS_T0 = 0, 1
-HS_W = 2  # 3 entries
-HS_G = 5  # 3 entries
-HS_W0 = 8  # 3 entries
-N_HS = 11
+# scalar history state hs: committed time, committed slip, its rate, initial slip (the run starts at t = 0)
+HS_T = 0
+HS_W = 1  # 3 entries
+HS_G = 4  # 3 entries
+HS_W0 = 7  # 3 entries
+N_HS = 10
 # mode table H (M x 5): rate r_j [1/s], weight a_j, and the mode value z_j (3 components)
 H_RATE, H_WEIGHT, H_Z = 0, 1, 2
 

@@ -98,15 +98,14 @@ def riser_step_convergence():
     steps = coarse.events["steps"].iloc[-10:].mean()
     checks.append(Check("riser_contact", "f D/U = 0.15, A/D = 1.0", "steps per contact (at least 50)",
                         50.0, float(steps), 0.0, "at_least"))
-    return checks, coarse
+    return checks
 
 
 def run_all() -> tuple[list[Check], dict]:
     """Every contact check, and the data behind the figures."""
     checks = elastic("hertz_aluminium", ALUMINIUM, 0.2) + elastic("hertz_alumina", ALUMINA, 3.9)
     checks += restitution() + energy()
-    riser, riser_result = riser_step_convergence()
-    checks += riser
+    checks += riser_step_convergence()
     loops = {}
     for label, extra in (("elastic", {"contact.restitution": 1.0}),
                          ("e = 0.5 clipped", {"contact.restitution": 0.5}),
@@ -116,4 +115,4 @@ def run_all() -> tuple[list[Check], dict]:
         z = ds["particle_position"].sel(component="z").to_numpy()
         loops[label] = (np.maximum(0.5 * r.case.particle.diameter - z, 0.0),
                         ds["force"].sel(term="contact", component="z").to_numpy())
-    return checks, {"loops": loops, "riser": riser_result}
+    return checks, {"loops": loops}

@@ -194,12 +194,11 @@ def riser_history_ratio():
     """How large the Basset force is against drag in the riser (the paper neglects it): peak and
     RMS of |F_H|/|F_D| over the averaging window, for both C_H laws, and the metric it changes
     most. The paper's claim is checked on its reference case (no collisions)."""
-    from orelift.config import load_case as lc
 
     rows, specs = [], [(law, f) for law in ("basset", "michaelides_roig") for f in (1.0, 1.5)]
-    results = simulate_many([lc(None, {"forces.history": True, "forces.history_coefficient": law,
+    results = simulate_many([load_case(None, {"forces.history": True, "forces.history_coefficient": law,
                                        "riser.motion.frequency": f}) for law, f in specs], keep="series")
-    base = {f: r for f, r in zip((1.0, 1.5), simulate_many([lc(None, {"riser.motion.frequency": f}) for f in (1.0, 1.5)]))}
+    base = {f: r for f, r in zip((1.0, 1.5), simulate_many([load_case(None, {"riser.motion.frequency": f}) for f in (1.0, 1.5)]))}
     checks = []
     for (law, f), r in zip(specs, results):
         ds = r.dataset
