@@ -36,6 +36,12 @@ def _fail(message: str, debug: bool, code: int = 2):
     raise typer.Exit(code)
 
 
+def _refuse_earlier_results(marker: Path, force: bool, debug: bool) -> None:
+    """Stop (exit 2) when ``marker``, a file an earlier run wrote into --out, exists and --force is not given."""
+    if marker.exists() and not force:
+        _fail(f"--out {marker.parent}: results of an earlier run are there; choose another folder or pass --force", debug)
+
+
 def _case(config, sets, debug):
     try:
         return load_case(config, parse_sets(sets or []))
@@ -106,8 +112,7 @@ def run(
 
     case = _case(config, set_, debug)
     target = out / "result.nc"
-    if target.exists() and not force:
-        _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
+    _refuse_earlier_results(target, force, debug)
     result = simulate(case)
     summary = result.summary()
     result.to_netcdf(target)
@@ -141,8 +146,7 @@ def paper(
     bad = [s for s in which if s not in STUDIES]
     if bad:
         _fail(f"--study {study}: unknown study {bad[0]!r}; choose from S1, S2, S3 or all", debug)
-    if (out / "report.html").exists() and not force:
-        _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
+    _refuse_earlier_results(out / "report.html", force, debug)
     with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                   TimeRemainingColumn(), console=err, disable=json_out) as bar:
 
@@ -213,8 +217,7 @@ def validate(
     """Verification and validation checks; exit status 1 if any check fails."""
     from orelift.validation.run import validate as run_checks
 
-    if (out / "validation.json").exists() and not force:
-        _fail(f"--out {out}: results of an earlier run are there; choose another folder or pass --force", debug)
+    _refuse_earlier_results(out / "validation.json", force, debug)
     try:
         checks, tables = run_checks(only, out)
     except ConfigError as exc:

@@ -314,14 +314,18 @@ def _description(loc: tuple) -> str:
     return field.description or "" if field else ""
 
 
+def unknown_key(key: str, known) -> str:
+    """'unknown key ...' with the closest known key as a did-you-mean hint."""
+    close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
+    return f"unknown key '{key}'" + (f"; did you mean '{close[0]}'?" if close else "")
+
+
 def _format_error(exc: ValidationError) -> str:
     lines = []
     for err in exc.errors():
         key = ".".join(str(p) for p in err["loc"])
         if err["type"] == "extra_forbidden":
-            close = difflib.get_close_matches(key, config_keys(), n=1, cutoff=0.6)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            lines.append(f"unknown key '{key}'{hint}")
+            lines.append(unknown_key(key, config_keys()))
         elif not key:
             lines.append(err["msg"].removeprefix("Value error, "))
         else:
@@ -352,9 +356,7 @@ def apply_overrides(data: dict[str, Any], overrides: dict[str, Any]) -> dict[str
     out = _deepcopy(data)
     for key, value in overrides.items():
         if key not in known:
-            close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ConfigError(f"unknown key '{key}'{hint}")
+            raise ConfigError(unknown_key(key, known))
         node = out
         *parents, leaf = key.split(".")
         for part in parents:

@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from orelift import __version__
 from orelift.analysis.metrics import METRIC_NAMES
-from orelift.config import Case, ConfigError, apply_overrides, make_case, to_toml
+from orelift.config import Case, ConfigError, apply_overrides, make_case, to_toml, unknown_key
 
 GROUPS = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam"}
 EVENT_SUMMARY = ("n_contacts", "max_impact_normal_speed", "mean_impact_normal_speed", "max_overlap",
@@ -72,13 +72,9 @@ def load_spec(path: str | Path) -> SweepSpec:
         errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")  # typos first
         first = errors[0]
         where = ".".join(str(p) for p in first["loc"])
-        hint = ""
         if first["type"] == "extra_forbidden":
-            import difflib
-
-            close = difflib.get_close_matches(where, list(SweepSpec.model_fields), n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise ConfigError(f"sweep spec {where}: {first['msg']}{hint}") from None
+            raise ConfigError(f"sweep spec: {unknown_key(where, SweepSpec.model_fields)}") from None
+        raise ConfigError(f"sweep spec {where}: {first['msg']}") from None
 
 
 def grid(spec: SweepSpec) -> list[dict]:
