@@ -7,6 +7,7 @@ properties of :class:`Case`.
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import tomllib
 from pathlib import Path
@@ -296,9 +297,10 @@ def _all_keys(model: type[BaseModel], prefix: str = "") -> list[str]:
     return keys
 
 
-def config_keys() -> list[str]:
-    """Every settable dotted key, e.g. ``riser.motion.frequency``."""
-    return _all_keys(Case)
+@functools.cache
+def config_keys() -> tuple[str, ...]:
+    """Every settable dotted key, e.g. ``riser.motion.frequency`` (the schema is fixed: walked once)."""
+    return tuple(_all_keys(Case))
 
 
 def _description(loc: tuple) -> str:
