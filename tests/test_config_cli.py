@@ -76,6 +76,10 @@ BAD = [
     (["--set", "fluid.density"], "expected KEY=VALUE"),
     (["--set", "forces.drag_law=magic"], "forces.drag_law"),
     (["--set", "release.x=0.05"], "release offset"),
+    (["--set", "contact.roughness=0.01"], "contact.roughness = 0.01 m must be smaller than the particle radius"),
+    (["--set", "contact.roughness=0"], "contact.roughness"),
+    (["--set", "forces.history_kernel=mei_adrian", "--set", "forces.history_coefficient=michaelides_roig"],
+     "cannot be combined with forces.history_kernel = 'mei_adrian'"),
     (["--set", "run.periods=10", "--set", "run.averaging_periods=20"], "run.averaging_periods"),
     (["missing.toml"], "does not exist"),
 ]

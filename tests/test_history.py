@@ -93,3 +93,69 @@ def test_dimensional_and_dimensionless_forms_agree_with_history():
     xb = b.dataset["relative_displacement"].to_numpy()[:2000] / (0.1 * k)
     np.testing.assert_allclose(xa, xb, atol=1e-5)  # solver.atol is absolute (m, m/s), so not scale-free
     assert np.abs(a.dataset["force"].sel(term="history").to_numpy()).max() > 0
+
+
+NU_OIL, D_STEEL = 1.07e-5, 0.003  # the Gondret sphere: Re ~ 150 at 0.5 m/s
+RE_PER_SLIP, UNIT = D_STEEL / NU_OIL, (NU_OIL / D_STEEL**2) ** 0.75
+
+
+def test_mei_adrian_filter_is_the_spectrum_of_the_kernel():
+    """Basset's modes times phi(r/beta^(4/3)) reproduce (s^(1/4) + beta s)^-2 over the table's
+    range, for beta from creeping flow to Re -> infinity (not only at grid values)."""
+    table = H.exponential_modes(2e-12, 2.0)
+    s = np.logspace(np.log10(2e-12), np.log10(2.0), 300)
+    for re in (1e-3, 0.7, 13.0, 160.0, 1e6):
+        beta = H.mei_adrian_beta(re / RE_PER_SLIP, RE_PER_SLIP, UNIT)
+        got = np.array([H.kernel_sum(table, x, beta) for x in s])
+        want = np.array([H.mei_adrian_kernel(x, beta) for x in s])
+        assert np.abs(got / want - 1).max() < 3e-5, re
+    # the filter's limits: fast modes keep Basset's weight, slow ones carry the s^-2 tail
+    assert H.mei_adrian_filter(1e9) == pytest.approx(1.0 + 0.7232 * 1e9**-0.75, abs=1e-9)
+    x_end = math.exp(H.PHI_LO + H.PHI_STEP * (H.PHI_N - 1))  # the table meets its asymptote
+    assert math.exp(H.LN_PHI[-1]) == pytest.approx(1.0 + H.PHI_FAST * x_end**-0.75, abs=1e-10)
+    assert H.mei_adrian_filter(1e-9) == pytest.approx(math.sqrt(math.pi) * 1e-9**1.5, rel=1e-3)
+    assert H.talbot_inverse(lambda z: z**-0.5, [1e-3, 1.0, 1e3]) == pytest.approx(
+        1 / np.sqrt(math.pi * np.array([1e-3, 1.0, 1e3])), rel=1e-10)
+
+
+def test_mei_adrian_quadrature_matches_direct_integration():
+    """I(T) = int_0^T k(T - tau; beta(|w(tau)|)) w'(tau) dtau for a slip w = W (1 - exp(-t/tau_w)) at
+    Re up to 140, by the committed modes against adaptive quadrature of the kernel itself (tau =
+    T - u^4 removes the singularity); Basset is 3x larger at T = 50 ms (the test separates them)."""
+    from scipy.integrate import quad
+
+    big_w, tau_w, t_end, h = 0.5, 2e-3, 0.05, 5e-5
+    w = lambda t: big_w * (1 - math.exp(-t / tau_w))
+    dw = lambda t: big_w / tau_w * math.exp(-t / tau_w)
+    table = H.exponential_modes(1e-11 * t_end, 10 * t_end)
+    hs = np.zeros(H.N_HS)
+    hs[H.HS_G] = dw(0.0)
+    for k in range(round(t_end / h)):
+        t1 = (k + 1) * h
+        H.commit(table, hs, t1, np.array([w(t1), 0, 0]), np.array([dw(t1), 0, 0]), RE_PER_SLIP, UNIT)
+    got = H.history_integral(table, hs, t_end, w(t_end), 0.0, 0.0)[0]
+
+    def integrand(u, beta_of_w):
+        tau = t_end - u**4
+        return 4 * u * dw(tau) / (1 + beta_of_w(w(tau)) * u**3) ** 2
+
+    want = quad(integrand, 0, t_end**0.25, args=(lambda x: H.mei_adrian_beta(x, RE_PER_SLIP, UNIT),), limit=200)[0]
+    assert got == pytest.approx(want, rel=2e-3)
+    basset = quad(integrand, 0, t_end**0.25, args=(lambda x: 0.0,), limit=200)[0]
+    assert basset > 3 * want
+
+
+def test_mei_adrian_tends_to_basset_at_low_reynolds_number():
+    """Oscillating Stokes flow (the exact-solution case, Re ~ 1): at 1e-3 of the amplitude
+    (Re ~ 1e-3) the Mei-Adrian run equals the Basset run; at Re ~ 1 the finite-Re kernel has
+    forgotten the early slip changes and differs by 0.4 % of U."""
+    def pair(scale):
+        amp = scale * V.U * V.T_P  # omega = 1: u = -U sin(t/t_p)
+        runs = [simulate(V.stokes_case(1.0, 20.0, **{"riser.motion.amplitude": amp, "forces.history_kernel": k}))
+                for k in ("basset", "mei_adrian")]
+        return [r.dataset["particle_velocity"].sel(component="x").to_numpy() / (scale * V.U) for r in runs]
+
+    low = pair(1e-3)
+    assert np.abs(low[1] - low[0]).max() < 2e-4
+    unit = pair(1.0)
+    assert np.abs(unit[1] - unit[0]).max() > 2e-3

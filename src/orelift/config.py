@@ -113,10 +113,15 @@ class Contact(_Section):
         description="'clipped': F_n >= 0, damping calibrated so the rebound equals e_n; "
         "'attractive': F_n may pull, damping from the closed form sqrt(5)|ln e|/sqrt(ln^2 e+pi^2)",
     )
-    restitution_model: Literal["dry", "wet_legendre2005"] = Field(
+    restitution_model: Literal["dry", "wet_legendre2005", "wet_lubrication"] = Field(
         "dry",
-        description="'dry': restitution as given; 'wet_legendre2005': e_wet = e_n exp(-35/St) with "
-        "St = rho_p d v_impact/(9 mu_f) at each impact (lubrication film, Legendre et al. 2005)",
+        description="'dry': restitution as given; at each impact, with St = rho_p d v_impact/(9 mu_f): "
+        "'wet_legendre2005': e_wet = e_n exp(-35/St) (Legendre et al. 2005); 'wet_lubrication': "
+        "e_wet = e_n (1 - St_c/St), St_c from the film's momentum loss between h = d/2 and the roughness",
+    )
+    roughness: Positive = Field(
+        1e-6, description="surface roughness h_r where the lubrication film gives way to solid contact [m] "
+        "('wet_lubrication' only)",
     )
     damping_mass: Literal["particle", "effective"] = Field(
         "particle",
@@ -143,6 +148,11 @@ class Forces(_Section):
     history: bool = Field(False, description="Basset history force (off for the riser studies, as the paper)")
     history_coefficient: Literal["basset", "michaelides_roig"] = Field(
         "basset", description="C_H: 6 (classic Basset) or the correlation (11) with St the acceleration number"
+    )
+    history_kernel: Literal["basset", "mei_adrian"] = Field(
+        "basset",
+        description="'basset': 1/sqrt(t - tau); 'mei_adrian': the finite-Re kernel of Mei & Adrian (1992), "
+        "Basset at short times and (t - tau)^-2 beyond about 0.01 d^2/nu (needs history_coefficient 'basset')",
     )
     gravity: bool = Field(True, description="gravity and buoyancy (rho_p - rho_f) V g")
 
@@ -222,6 +232,16 @@ class Case(_Section):
             raise ValueError(
                 f"riser.motion.amplitude_y = {motion.amplitude_y:g} m needs riser.motion.kind = 'figure_eight' "
                 "(the harmonic motion has y_c = 0)"
+            )
+        if self.forces.history_kernel == "mei_adrian" and self.forces.history_coefficient != "basset":
+            raise ValueError(
+                f"forces.history_coefficient = '{self.forces.history_coefficient}' cannot be combined with "
+                "forces.history_kernel = 'mei_adrian' (its kernel replaces the coefficient: use 'basset', C_H = 6)"
+            )
+        if self.contact.roughness >= d / 2:
+            raise ValueError(
+                f"contact.roughness = {self.contact.roughness:g} m must be smaller than the particle radius "
+                f"d/2 = {d / 2:g} m (the lubrication film spans h_r < h < d/2)"
             )
         if self.domain == "riser" and self.riser.axial_velocity <= 0:
             raise ValueError(

@@ -18,13 +18,13 @@ from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
     N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
     P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
-    P_H_CONTACT_FIXED, P_H_FREE, P_MAX_OVERLAP, P_MU_F, P_RHO_F, P_RHO_P, P_RTOL,
+    P_H_CONTACT_FIXED, P_H_FREE, P_MAX_OVERLAP, P_MU_F, P_RHO_F, P_RHO_P, P_RTOL, P_ST_CRIT,
 )
 from orelift.core.geometry import wall
-from orelift.core.rhs import force_terms, overlap, slip_and_rate
+from orelift.core.rhs import force_terms, mei_adrian_scales, overlap, slip_and_rate
 from orelift.physics.contact import hertz_contact_time
 from orelift.physics.history import HS_G, HS_W, HS_W0, N_HS, commit
-from orelift.physics.restitution import damping_for
+from orelift.physics.restitution import damping_for, wet_restitution
 
 # contact event record
 (
@@ -179,16 +179,16 @@ def hertz_step(p, o, speed):
 
 @kernel
 def open_record(ev, ts, ys, p, o):
-    """Start the contact record ``ev`` at time ts, state ys; with the wet model (Legendre et al.
-    2005) set the dashpot constant p[P_CN] for this impact, e = e_n exp(-35/St),
-    St = rho_p d v/(9 mu_f). Returns the contact step t_c/N. Shared by both backends."""
+    """Start the contact record ``ev`` at time ts, state ys; with a wet model set the dashpot
+    constant p[P_CN] for this impact's restitution (:func:`~orelift.physics.restitution.wet_restitution`
+    at St = rho_p d v/(9 mu_f)). Returns the contact step t_c/N. Shared by both backends."""
     vn, vt = _normal_tangential(ts, ys, p, o)
     tc, h_contact = hertz_step(p, o, vn)
     ev[:] = np.nan
     ev[E_RESTITUTION] = p[P_E_DRY]
     if o[O_WET]:
         st = p[P_RHO_P] * p[P_DP] * max(vn, 1e-12) / (9.0 * p[P_MU_F])
-        ev[E_RESTITUTION] *= math.exp(-35.0 / st)
+        ev[E_RESTITUTION] = wet_restitution(o[O_WET], p[P_E_DRY], st, p[P_ST_CRIT])
         p[P_CN] = damping_for(ev[E_RESTITUTION], o[O_CLIPPED] == 1)
     ev[E_DASHPOT] = p[P_CN]
     ev[E_H_MAX] = 0.0
@@ -412,7 +412,8 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
         rejected = False
         if o[O_HISTORY]:  # the history is committed on accepted steps only
             w_new, g_new = slip_and_rate(t, y, k[0], p, o)
-            commit(hist, hs, t, w_new, g_new)
+            re_per_slip, unit = mei_adrian_scales(p, o)
+            commit(hist, hs, t, w_new, g_new, re_per_slip, unit)
 
     y_final[:] = ynew if code == status.NON_FINITE or code == status.WALL_PENETRATION else y
     return code, n_ev, t

@@ -11,7 +11,9 @@ import numpy as np
 
 from orelift.config import Case
 from orelift.physics import contact as hertz
-from orelift.physics.restitution import damping_from_restitution
+from orelift.physics.restitution import (
+    WET_DRY, WET_LEGENDRE, WET_LUBRICATION, damping_from_restitution, lubrication_critical_stokes,
+)
 from orelift.physics.drag import (
     DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, haberman_sayre, wall_factor_f1, wall_factor_f2,
 )
@@ -26,17 +28,17 @@ GRAVITY = 9.81
     P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_AMP_Y, P_PHASE_Y,
-) = range(33)
-N_PARAMS = 33
+    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_AMP_Y, P_PHASE_Y, P_ST_CRIT,
+) = range(34)
+N_PARAMS = 34
 
 # integer options
 (
     O_DRAG_LAW, O_PROFILE, O_MOTION, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
     O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
-    O_HISTORY, O_CH_LAW, O_IMPULSIVE,
-) = range(18)
-N_OPTIONS = 18
+    O_HISTORY, O_CH_LAW, O_IMPULSIVE, O_MEI_ADRIAN,
+) = range(19)
+N_OPTIONS = 19
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
@@ -56,6 +58,7 @@ N_SAMPLE = N_STATE + 3
 
 _DRAG_CODES = {"paper": DRAG_PAPER, "clift_gauvin": DRAG_CLIFT_GAUVIN, "stokes": DRAG_STOKES}
 _PROFILE_CODES = {"power_law": PROFILE_POWER_LAW, "poiseuille": PROFILE_POISEUILLE}
+_WET_CODES = {"dry": WET_DRY, "wet_legendre2005": WET_LEGENDRE, "wet_lubrication": WET_LUBRICATION}
 _MOTION_CODES = {"harmonic": MOTION_HARMONIC, "figure_eight": MOTION_FIGURE_EIGHT}
 
 
@@ -139,6 +142,10 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     lam = case.lam if case.domain == "riser" else 0.0  # no drag wall factor outside the riser
     p[P_K], p[P_KF1], p[P_KF2] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
     p[P_E_DRY] = case.contact.restitution
+    p[P_ST_CRIT] = lubrication_critical_stokes(
+        case.contact.restitution, case.contact.roughness, pt.diameter, pt.density,
+        fl.density if case.forces.added_mass else 0.0,
+    )
     # the impulsive initial-slip term w(0)/sqrt(t) is evaluated no closer to t = 0 than 1e-12 t_p,
     # which changes the velocity by about (c/sqrt(pi)) 1e-6 of the initial slip
     p[P_T_FLOOR] = 1e-12 * pt.density * pt.diameter ** 2 / (18.0 * fl.viscosity)
@@ -158,9 +165,10 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     o[O_FIXED_CONTACT_STEP] = paper
     o[O_MAX_STEPS] = sv.max_steps
     o[O_DOMAIN] = {"riser": DOMAIN_RISER, "plane_wall": DOMAIN_PLANE_WALL, "unbounded": DOMAIN_UNBOUNDED}[case.domain]
-    o[O_WET] = case.contact.restitution_model == "wet_legendre2005"
+    o[O_WET] = _WET_CODES[case.contact.restitution_model]
     o[O_HISTORY] = case.forces.history
     o[O_IMPULSIVE] = case.release.slip_history == "impulsive"
+    o[O_MEI_ADRIAN] = case.forces.history_kernel == "mei_adrian"
     o[O_CH_LAW] = CH_MICHAELIDES_ROIG if case.forces.history_coefficient == "michaelides_roig" else CH_BASSET
     return p, o
 

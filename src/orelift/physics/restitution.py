@@ -1,4 +1,5 @@
-"""Dashpot constant from the restitution coefficient (MODEL.md section 3, VERIFY.md section 2).
+"""Dashpot constant from the restitution coefficient (MODEL.md section 3, VERIFY.md section 2), and the
+wet restitution laws of immersed impacts (VERIFY.md section 3).
 
 With attraction kept, C = sqrt(5)|ln e|/sqrt(ln^2 e + pi^2) gives e exactly. With the normal force
 clipped at zero (the default) the same C rebounds too fast (0.2 -> 0.325), so C comes from a
@@ -16,6 +17,36 @@ from orelift._jit import kernel
 
 TABLE = Path(__file__).with_name("clipped_damping.csv")
 _E, _C = np.loadtxt(TABLE, delimiter=",", skiprows=1).T.copy()
+
+
+# wet restitution laws (the ``contact.restitution_model`` codes)
+WET_DRY, WET_LEGENDRE, WET_LUBRICATION = 0, 1, 2
+
+
+@kernel
+def wet_restitution(law, e_dry, st, st_crit):
+    """Restitution of an immersed impact at Stokes number St = rho_p d v/(9 mu_f):
+    Legendre et al. (2005), e = e_dry exp(-35/St) (a fit to measured rebounds); or the lubrication
+    film, e = e_dry max(1 - St_c/St, 0) with St_c from :func:`lubrication_critical_stokes`."""
+    if law == WET_LEGENDRE:
+        return e_dry * math.exp(-35.0 / st)
+    if law == WET_LUBRICATION:
+        return e_dry * max(1.0 - st_crit / st, 0.0)
+    return e_dry
+
+
+def lubrication_critical_stokes(e_dry, roughness, diameter, rho_p, rho_added):
+    """St_c of the lubrication-film law e = e_dry (1 - St_c/St), the rough-sphere limit of Davis,
+    Serayssol & Hinch (1986) and Barnocky & Davis (1988).
+
+    The Reynolds film force on a sphere of radius a approaching a plane, F = 6 pi mu a^2 v/h (the
+    leading term of Brenner 1961), acts on the particle and its added mass (density rho_added/2)
+    from h = a, where it overtakes the Stokes drag, to the roughness height h_r, where the solids
+    touch; it removes dv = 9 mu ln(a/h_r)/(d (rho_p + rho_added/2)) on the way in and again on the
+    way out, whatever the speed. With v_out = e_dry (v - dv) - dv:
+    St_c = (1 + 1/e_dry) ln(a/h_r) rho_p/(rho_p + rho_added/2)."""
+    film = math.log(0.5 * diameter / roughness)
+    return (1.0 + 1.0 / e_dry) * film * rho_p / (rho_p + 0.5 * rho_added)
 
 
 @kernel
