@@ -45,21 +45,57 @@ def test_riser_contact_converges_with_contact_step():
     assert all(c.passed for c in checks), [(c.quantity, c.error) for c in checks]
 
 
-def test_wet_restitution_per_impact():
-    """e_wet = e_dry exp(-35/St), St = rho_p d v/(9 mu), evaluated at each impact (steel in oil)."""
-    c = load_case(None, {"domain": "plane_wall", "particle.diameter": 0.003, "particle.density": 7800.0,
-                         "fluid.density": 935.0, "fluid.viscosity": 0.01, "forces.drag_law": "clift_gauvin",
-                         "release.z": 0.01, "contact.restitution": 0.97,
-                         "contact.restitution_model": "wet_legendre2005", "run.duration": 0.15,
-                         "run.output_step": 1e-4})
+WET_CASE = {"domain": "plane_wall", "particle.diameter": 0.003, "particle.density": 7800.0,
+            "fluid.density": 935.0, "fluid.viscosity": 0.01, "forces.drag_law": "clift_gauvin",
+            "release.z": 0.01, "contact.restitution": 0.97, "run.duration": 0.15, "run.output_step": 1e-4}
+
+
+@pytest.mark.parametrize("model", ["wet_legendre2005", "wet_lubrication"])
+def test_wet_restitution_per_impact(model):
+    """e_wet = e_dry exp(-35/St) or e_dry (1 - St_c/St), St = rho_p d v/(9 mu), at each impact
+    (steel in oil); St_c = (1 + 1/e_dry) ln(a/h_r) rho_p/(rho_p + rho_f/2) = 19.75 for h_r = 50 nm."""
+    c = load_case(None, {**WET_CASE, "contact.restitution_model": model, "contact.roughness": 5e-8})
+    st_c = (1 + 1 / 0.97) * math.log(0.0015 / 5e-8) * 7800 / (7800 + 935 / 2)
+    assert st_c == pytest.approx(19.75, abs=0.01)
     ev = simulate(c).events
     assert len(ev) >= 3
     for _, row in ev.head(3).iterrows():
         st = 7800.0 * 0.003 * row["impact_normal_speed"] / (9 * 0.01)
-        assert row["restitution"] == pytest.approx(0.97 * math.exp(-35 / st), rel=1e-12)
+        law = math.exp(-35 / st) if model == "wet_legendre2005" else 1 - st_c / st
+        assert row["restitution"] == pytest.approx(0.97 * law, rel=1e-12)
+        assert row["rebound_normal_speed"] / row["impact_normal_speed"] == pytest.approx(row["restitution"], abs=0.01)
     assert ev["restitution"].is_monotonic_decreasing  # slower impacts, lower St, more film loss
     dry = simulate(c.model_copy(update={"contact": c.contact.model_copy(update={"restitution_model": "dry"})}))
     assert (dry.events["restitution"] == 0.97).all()
+
+
+def test_lubrication_law_is_the_film_momentum_balance():
+    """The closed form e_dry (1 - St_c/St) against the integrated film: (m_p + m_f/2) dv/dt =
+    -6 pi mu a^2 v/h from h = a to h_r, a dry rebound e_dry v, and the film again on the way out."""
+    from scipy.integrate import solve_ivp
+
+    from orelift.physics.restitution import lubrication_critical_stokes
+
+    a, h_r, mu, rho_p, rho_f, e_dry = 0.0015, 5e-8, 0.01, 7800.0, 935.0, 0.97
+    m = (rho_p + rho_f / 2) * 4 / 3 * math.pi * a**3
+
+    def through_film(v, outward):  # state (h, dh/dt); the film force opposes dh/dt both ways
+        start, stop, u0 = (h_r, a, v) if outward else (a, h_r, -v)
+
+        def rhs(_t, y):
+            return [y[1], -6 * math.pi * mu * a**2 * y[1] / (y[0] * m)]
+
+        def done(_t, y):
+            return y[0] - stop
+        done.terminal = True
+        sol = solve_ivp(rhs, (0, 1.0), [start, u0], events=done, rtol=1e-11, atol=1e-14, method="LSODA")
+        return abs(sol.y_events[0][0][1])
+
+    st_c = lubrication_critical_stokes(e_dry, h_r, 2 * a, rho_p, rho_f)
+    for v in (0.15, 0.3, 0.6):
+        out = through_film(e_dry * through_film(v, False), True)
+        st = rho_p * 2 * a * v / (9 * mu)
+        assert out / v == pytest.approx(e_dry * (1 - st_c / st), rel=1e-6)
 
 
 def test_wet_model_is_the_same_on_both_backends_and_in_the_reported_force():
@@ -107,16 +143,29 @@ def test_validate_command_contact_group(tmp_path):
 
 
 def test_gondret_first_bounces():
-    """St = 152: first two rebound velocities within 5 % of the data-derived values and the first
-    apex within 10 % (the third bounce is 19 % slow, reported by `orelift validate`)."""
+    """St = 152: the first three rebound velocities within 5 % of the data-derived values (the
+    simulation read and differenced like the data) and the first apex within 10 %."""
     from orelift.validation import gondret
 
     checks, data = gondret.run()
-    by_case = {(c.case, c.quantity.split(" [")[0]): c for c in checks}
-    assert by_case[("bounce 1", "rebound velocity")].passed
-    assert by_case[("bounce 2", "rebound velocity")].passed
-    assert by_case[("bounce 1", "apex height")].passed
+    assert [c.case for c in checks] == ["bounce 1", "bounce 2", "bounce 3", "bounce 1"]
+    assert all(c.passed for c in checks), [(c.case, c.quantity, c.error) for c in checks]
     assert len(data["table"]) == 3
     # the wet model lowers e with every slower impact, with the same settings for every bounce
     e = [row["restitution_used"] for row in data["table"]]
     assert e[0] > e[1] > e[2]
+    # the like-with-like reading matters: the exact rebound at contact end is 9-47 % faster
+    for row in data["table"]:
+        assert row["rebound_v_sim_exact"] > 1.09 * row["rebound_v_sim"]
+
+
+def test_gondret_derived_rebound_lags_the_exact_one():
+    """On a parabola g = v0 t - a t^2/2 sampled every 2 ms from the impact, the derived rebound
+    is the mean velocity over the first 4 ms: v0 - a (2 ms) (the data's sampling bias)."""
+    from orelift.validation import gondret
+
+    t = np.arange(-0.004, 0.03, 0.002) + 1e-9
+    gap = np.where(t < 0, -0.5 * t, 0.4 * t - 0.5 * 10.0 * t**2)
+    (lo, t_impact), = gondret.impacts(t, gap, 1)
+    assert t_impact == pytest.approx(0.0, abs=1e-8)
+    assert gondret.derived_rebound(t, gap, lo) == pytest.approx(0.4 - 10.0 * 0.002 - 10 * 1e-9, rel=1e-6)

@@ -6,14 +6,19 @@ Modelling choices, the same for every bounce and stated in the output:
 - oil rho_f = 935, mu_f = 0.01 Pa s; standard drag (Clift-Gauvin, no wall correction: the point
   particle does not see the wall through the drag), added mass 1/2, history force with the
   Michaelides-Roig C_H (Re_p ~ 160 is far from the creeping-flow Basset limit);
-- the sphere starts at the first data sample with the data's velocity and has been falling
-  steadily before (``release.slip_history = "steady"``: no impulsive history term);
+- the sphere starts at the first data sample, with the gap and velocity of a straight line fitted
+  to the first five samples (10 ms of steady fall; one central difference is noisier), and has been
+  falling steadily before (``release.slip_history = "steady"``: no impulsive history term);
 - dry restitution 0.97 (steel on glass) reduced at each impact by the lubrication film,
-  e_wet = 0.97 exp(-35/St), St = rho_p d v_impact/(9 mu_f) (Legendre et al. 2005).
-The data-derived rebound velocity is the largest central-difference velocity after each impact
-(2 ms sampling: it lags the true rebound by up to 2 ms of deceleration); it is compared with the
-simulated speed at contact end. The same extraction applied to the simulation sampled on the
-data's times is reported beside it.
+  e_wet = 0.97 (1 - St_c/St), St = rho_p d v_impact/(9 mu_f), St_c = 19.75 from the film between
+  h = d/2 and a roughness h_r = 50 nm (a polished bearing ball, ISO 3290 grade 25: Ra <= 0.05 um;
+  :func:`orelift.physics.restitution.lubrication_critical_stokes`).
+The data-derived rebound velocity of a bounce is the largest of the record's central-difference
+velocities in the six samples (12 ms) after the impact, as the data file derives them (2 ms
+sampling: they lag the true rebound). The simulation is compared like with like: its gap is read
+at the data's sampling times counted from its own impact (the data's impact time is where the
+straight line through the last two samples before the lowest one meets the wall) and differenced
+the same way. Its exact speed at contact end is reported beside it.
 """
 
 from __future__ import annotations
@@ -27,13 +32,16 @@ from orelift.simulate import simulate
 from orelift.validation import Check
 
 RADIUS = 0.0015
+ROUGHNESS = 5e-8  # m
+RELEASE_SAMPLES = 5  # samples of the steady fall fitted for the initial gap and velocity
+REBOUND_SAMPLES = 6  # samples after an impact searched for the largest velocity
 MODEL = {
     "domain": "plane_wall", "particle.diameter": 2 * RADIUS, "particle.density": 7800.0,
     "particle.youngs_modulus": 200e9, "particle.poisson_ratio": 0.30, "riser.youngs_modulus": 63e9,
     "riser.poisson_ratio": 0.22, "fluid.density": 935.0, "fluid.viscosity": 0.01,
     "forces.drag_law": "clift_gauvin", "forces.history": True, "forces.history_coefficient": "michaelides_roig",
     "release.slip_history": "steady", "contact.restitution": 0.97,
-    "contact.restitution_model": "wet_legendre2005",
+    "contact.restitution_model": "wet_lubrication", "contact.roughness": ROUGHNESS,
 }
 
 
@@ -57,45 +65,90 @@ def load_data(path: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndar
     return d["t_s"].to_numpy(), d["gap_m"].to_numpy(), d["v_derived_m_s"].to_numpy()
 
 
-def bounces(t: np.ndarray, gap: np.ndarray, n: int = 3):
-    """Per bounce: (rebound velocity, apex time, apex height) from a gap record sampled like the
-    experiment; the rebound velocity is the largest central-difference velocity between the impact
-    (lowest sample) and the apex, as the data file derives its velocities."""
-    v = np.gradient(gap, t)
-    lows = [i for i in range(1, len(gap) - 1) if gap[i] < gap[i - 1] and gap[i] <= gap[i + 1]]
-    highs = [i for i in range(1, len(gap) - 1) if gap[i] > gap[i - 1] and gap[i] >= gap[i + 1]]
+def impacts(t: np.ndarray, gap: np.ndarray, n: int = 3) -> list[tuple[int, float]]:
+    """Per impact of a sampled gap record: (index of the lowest sample, impact time where the
+    straight line through the two samples before it meets the wall)."""
+    lows = [i for i in range(2, len(gap) - 1) if gap[i] < gap[i - 1] and gap[i] <= gap[i + 1]]
     out = []
-    for lo in lows:
-        apex = next((j for j in highs if j > lo), None)
-        if apex is None or len(out) == n:
-            continue
-        out.append((float(v[lo:apex + 1].max()), float(t[apex]), float(gap[apex])))
+    for lo in lows[:n]:
+        slope, offset = np.polyfit(t[lo - 2:lo], gap[lo - 2:lo], 1)
+        out.append((lo, -offset / slope))
+    return out
+
+
+def derived_rebound(t: np.ndarray, gap: np.ndarray, lo: int) -> float:
+    """The largest central-difference velocity in the REBOUND_SAMPLES samples from index ``lo``."""
+    return float(np.gradient(gap, t)[lo:lo + REBOUND_SAMPLES].max())
+
+
+def apexes(t: np.ndarray, gap: np.ndarray, n: int = 3) -> list[tuple[float, float]]:
+    """(time, height) of the highest sample after each of the first ``n`` impacts."""
+    out = []
+    for lo, _ in impacts(t, gap, n):
+        j = lo + 1
+        while j + 1 < len(gap) and gap[j + 1] > gap[j]:
+            j += 1
+        out.append((float(t[j]), float(gap[j])))
     return out
 
 
 def run():
     t_d, gap_d, v_d = load_data()
-    case = load_case(None, {**MODEL, "release.z": RADIUS + gap_d[0], "release.vz": float(v_d[0]),
+    slope, offset = np.polyfit(t_d[:RELEASE_SAMPLES], gap_d[:RELEASE_SAMPLES], 1)
+    case = load_case(None, {**MODEL, "release.z": RADIUS + offset + slope * t_d[0], "release.vz": float(slope),
                             "run.duration": float(t_d[-1] - t_d[0]), "run.output_step": 1e-4})
     r = simulate(case)
     t_s = r.dataset["time"].to_numpy() + t_d[0]
     gap_s = r.dataset["particle_position"].sel(component="z").to_numpy() - RADIUS
-    on_grid = np.interp(t_d, t_s, gap_s)  # the simulation sampled like the experiment
-    exp_b, sim_b = bounces(t_d, gap_d), bounces(t_d, on_grid)
-    rebound = r.events["rebound_normal_speed"].to_numpy()
-    checks = []
-    for k, e in enumerate(exp_b, start=1):
-        checks.append(Check("gondret_St152", f"bounce {k}", "rebound velocity [m/s] (simulated at contact end "
-                            "vs largest data-derived velocity after the impact)", e[0], float(rebound[k - 1]), 0.05, "rel", "m/s"))
-    if exp_b and sim_b:
-        checks.append(Check("gondret_St152", "bounce 1", "apex height [m]", exp_b[0][2], sim_b[0][2], 0.10, "rel", "m"))
-    rows = [{"bounce": k, "apex_time_exp_s": e[1], "apex_time_sim_s": s[1], "apex_height_exp_mm": e[2] * 1e3,
-             "apex_height_sim_mm": s[2] * 1e3, "rebound_v_exp": e[0], "rebound_v_sim": s[0],
-             "rebound_v_sim_exact": float(r.events["rebound_normal_speed"].iloc[k - 1]),
-             "impact_v_sim": float(r.events["impact_normal_speed"].iloc[k - 1]),
-             "restitution_used": float(r.events["restitution"].iloc[k - 1])}
-            for k, (e, s) in enumerate(zip(exp_b, sim_b), start=1)]
+    ev = r.events
+    exp_apex, sim_apex = apexes(t_d, gap_d), apexes(t_d, np.interp(t_d, t_s, gap_s))
+    checks, rows = [], []
+    for k, (lo, t_impact) in enumerate(impacts(t_d, gap_d), start=1):
+        v_exp = derived_rebound(t_d, gap_d, lo)
+        row = {"bounce": k, "impact_time_exp_s": t_impact, "rebound_v_exp": v_exp}
+        if k <= len(ev):
+            t_read = t_d - t_impact + (ev["t_start"].iloc[k - 1] + t_d[0])  # the data's sampling, from the simulated impact
+            row.update({"impact_time_sim_s": float(ev["t_start"].iloc[k - 1] + t_d[0]),
+                        "rebound_v_sim": derived_rebound(t_read, np.interp(t_read, t_s, gap_s), lo),
+                        "rebound_v_sim_exact": float(ev["rebound_normal_speed"].iloc[k - 1]),
+                        "impact_v_sim": float(ev["impact_normal_speed"].iloc[k - 1]),
+                        "restitution_used": float(ev["restitution"].iloc[k - 1])})
+        if k <= len(exp_apex):
+            row.update({"apex_time_exp_s": exp_apex[k - 1][0], "apex_height_exp_mm": exp_apex[k - 1][1] * 1e3})
+        if k <= len(sim_apex):
+            row.update({"apex_time_sim_s": sim_apex[k - 1][0], "apex_height_sim_mm": sim_apex[k - 1][1] * 1e3})
+        checks.append(Check("gondret_St152", f"bounce {k}", "rebound velocity [m/s]", v_exp,
+                            row.get("rebound_v_sim", float("nan")), 0.05, "rel", "m/s"))
+        rows.append(row)
+    checks.append(Check("gondret_St152", "bounce 1", "apex height [m]", exp_apex[0][1],
+                        sim_apex[0][1] if sim_apex else float("nan"), 0.10, "rel", "m"))
     for prev, row in zip([None, *rows], rows):  # successive rebound ratios (VERIFY.md 3)
-        for col, key in (("rebound_ratio_exp", "rebound_v_exp"), ("rebound_ratio_sim", "rebound_v_sim_exact")):
-            row[col] = row[key] / prev[key] if prev else float("nan")
-    return checks, {"t_exp": t_d, "gap_exp": gap_d, "v_exp": v_d, "result": r, "t0": t_d[0], "table": rows}
+        for col, key in (("rebound_ratio_exp", "rebound_v_exp"), ("rebound_ratio_sim", "rebound_v_sim")):
+            row[col] = row.get(key, float("nan")) / prev.get(key, float("nan")) if prev else float("nan")
+    return checks, {"t_exp": t_d, "gap_exp": gap_d, "v_exp": v_d, "result": r, "t0": t_d[0], "table": rows,
+                    "choices": choices(case)}
+
+
+def choices(case) -> list[dict]:
+    """The modelling choices of this case, one record each, as printed and written with the checks."""
+    from orelift.core.params import P_ST_CRIT, pack
+
+    pt, f, c, fo = case.particle, case.fluid, case.contact, case.forces
+    rows = {
+        "sphere": f"steel d = {pt.diameter * 1e3:g} mm, rho_p = {pt.density:g} kg/m3, "
+                  f"E = {pt.youngs_modulus / 1e9:g} GPa, nu = {pt.poisson_ratio:g}",
+        "wall": f"glass E = {case.riser.youngs_modulus / 1e9:g} GPa, nu = {case.riser.poisson_ratio:g}",
+        "fluid": f"silicone oil RV10, rho_f = {f.density:g} kg/m3, mu_f = {f.viscosity:g} Pa s, at rest",
+        "drag": f"{fo.drag_law}, no wall correction (the point particle sees the wall only by contact)",
+        "added mass": "C_m = 1/2" if fo.added_mass else "off",
+        "history force": f"{'on' if fo.history else 'off'}, C_H {fo.history_coefficient}, kernel "
+                         f"{fo.history_kernel}, steady fall before the start ({case.release.slip_history})",
+        "release": f"gap {case.release.z - RADIUS:.6g} m, velocity {case.release.vz:.4g} m/s: a line "
+                   f"through the first {RELEASE_SAMPLES} samples",
+        "contact": f"Hertz spring-dashpot, normal force {c.normal_force}, e_dry = {c.restitution:g}",
+        "wet restitution": f"{c.restitution_model}: e = e_dry (1 - St_c/St), St = rho_p d v_impact/(9 mu_f), "
+                           f"roughness h_r = {c.roughness * 1e9:g} nm, St_c = {pack(case)[0][P_ST_CRIT]:.4g}",
+        "rebound velocity": f"largest central difference in the {REBOUND_SAMPLES} samples after an impact; "
+                            "the simulation is read at the data's times counted from its own impact",
+    }
+    return [{"choice": k, "value": v} for k, v in rows.items()]

@@ -33,7 +33,7 @@ def _gondret():
     from orelift.validation import figures, gondret
 
     checks, data = gondret.run()
-    return checks, {"fig5_gondret": figures.fig5(data)}, {"gondret_bounces": data["table"]}
+    return checks, {"fig5_gondret": figures.fig5(data)}, {"gondret_model": data["choices"], "gondret_bounces": data["table"]}
 
 
 GROUPS = {"exact": _exact, "contact": _contact, "gondret": _gondret}
