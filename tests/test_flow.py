@@ -5,9 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from orelift.physics.flow import (
-    MOTION_FIGURE_EIGHT, MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW, axial_profile, riser_state,
-)
+from orelift import load_case
+from orelift.physics.flow import PROFILE_POISEUILLE, PROFILE_POWER_LAW, axial_profile
 
 U, R, N, EPS = 1.0, 0.05, 6.0, 0.01
 
@@ -61,10 +60,21 @@ def test_poiseuille_exact():
         assert lap == pytest.approx(-4 * U / R**2)
 
 
+T_SHORT = np.linspace(0, 2, 7)
+
+
+def _motion(amp, f, ph, t=T_SHORT, **more):
+    """The riser axis of a case with this motion, through the packed sinusoids the kernel reads."""
+    from orelift.core.params import riser_motion
+
+    over = {"riser.motion.amplitude": amp, "riser.motion.frequency": f, "riser.motion.phase": ph}
+    return riser_motion(load_case(None, {**over, **{f"riser.motion.{k}": v for k, v in more.items()}}), t)
+
+
 def test_harmonic_motion_derivatives():
     amp, f, ph = 0.1, 1.3, 0.4
     t = np.linspace(0, 2, 7)
-    x, y, v, vy, a, ay = riser_state(MOTION_HARMONIC, amp, f, ph, 0.05, 0.2, t)
+    x, y, v, vy, a, ay = _motion(amp, f, ph, amplitude_y=0.0, phase_y=0.2)
     w = 2 * np.pi * f
     np.testing.assert_allclose(x, amp * np.sin(w * t + ph))
     np.testing.assert_allclose(v, amp * w * np.cos(w * t + ph))
@@ -76,8 +86,8 @@ def test_harmonic_motion_derivatives():
 def test_figure_eight_motion_is_consistent_and_traces_a_figure_eight():
     amp, f, ph, amp_y, ph_y = 0.1, 1.3, 0.4, 0.03, 0.2
     t = np.linspace(0, 1 / f, 20001)
-    x, y, v, vy, a, ay = riser_state(MOTION_FIGURE_EIGHT, amp, f, ph, amp_y, ph_y, t)
-    x0, _, v0, _, a0, _ = riser_state(MOTION_HARMONIC, amp, f, ph, 0.0, 0.0, t)
+    x, y, v, vy, a, ay = _motion(amp, f, ph, t, kind="figure_eight", amplitude_y=amp_y, phase_y=ph_y)
+    x0, _, v0, _, a0, _ = _motion(amp, f, ph, t)
     np.testing.assert_array_equal(x, x0)  # the cross-flow component is the harmonic motion
     np.testing.assert_array_equal(v, v0)
     np.testing.assert_array_equal(a, a0)

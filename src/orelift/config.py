@@ -38,10 +38,23 @@ class Fluid(_Section):
     viscosity: Positive = Field(1.0e-3, description="dynamic viscosity mu_f [Pa s]")
 
 
+MAX_HARMONICS = 8  # extra sinusoids of the riser motion
+
+
+class Harmonic(_Section):
+    """One extra sinusoid of the axis motion, amplitude sin(2 pi frequency t + phase) along x or y."""
+
+    direction: Literal["x", "y"] = Field("x", description="x: the vibration direction; y: across it")
+    amplitude: NonNegative = Field(description="[m]")
+    frequency: Positive = Field(description="[Hz]")
+    phase: Finite = Field(0.0, description="[rad]")
+
+
 class RiserMotion(_Section):
     """Lateral riser motion: x_c = A sin(2 pi f t + phi0), y_c = 0 ("harmonic", paper eq. 29), or
     with the in-line component of vortex-induced vibration at twice the frequency,
-    y_c = A_y sin(4 pi f t + phi_y), so that the axis traces a figure of eight ("figure_eight")."""
+    y_c = A_y sin(4 pi f t + phi_y), so that the axis traces a figure of eight ("figure_eight");
+    either plus up to MAX_HARMONICS extra sinusoids (``harmonics``). The metrics' period stays 1/f."""
 
     kind: Literal["harmonic", "figure_eight"] = "harmonic"
     amplitude: NonNegative = Field(0.1, description="A_m [m]")
@@ -49,6 +62,11 @@ class RiserMotion(_Section):
     phase: Finite = Field(0.0, description="phi0 [rad]")
     amplitude_y: NonNegative = Field(0.0, description="A_y [m] of the in-line motion at 2f (figure_eight)")
     phase_y: Finite = Field(0.0, description="phi_y [rad] of the in-line motion (figure_eight)")
+    harmonics: list[Harmonic] = Field(
+        default_factory=list, max_length=MAX_HARMONICS,
+        description="extra sinusoids added to the axis motion (multi-frequency excitation), e.g. "
+        "[{direction = 'x', amplitude = 0.02, frequency = 0.2, phase = 0.0}]",
+    )
 
 
 class Riser(_Section):

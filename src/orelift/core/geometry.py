@@ -6,16 +6,15 @@ import math
 
 from orelift._jit import kernel
 from orelift.core.params import (
-    DOMAIN_PLANE_WALL, DOMAIN_UNBOUNDED, O_DOMAIN, O_MOTION, O_PROFILE, P_AMP, P_AMP_Y, P_DP, P_EPS, P_FREQ, P_N,
-    P_PHASE, P_PHASE_Y, P_RADIUS, P_U,
+    DOMAIN_PLANE_WALL, DOMAIN_UNBOUNDED, O_DOMAIN, O_PROFILE, P_DP, P_EPS, P_MOTION, P_N, P_RADIUS, P_U,
 )
-from orelift.physics.flow import axial_profile, riser_state
+from orelift.physics.flow import axial_profile, axis_motion
 
 
 @kernel
 def axis(t, p, o):
     """Riser axis position, velocity and acceleration at time t: (x_c, y_c, u_cx, u_cy, a_cx, a_cy)."""
-    return riser_state(o[O_MOTION], p[P_AMP], p[P_FREQ], p[P_PHASE], p[P_AMP_Y], p[P_PHASE_Y], t)
+    return axis_motion(p, P_MOTION, t)
 
 
 @kernel

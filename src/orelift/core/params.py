@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from orelift.config import Case
+from orelift.config import MAX_HARMONICS, Case
 from orelift.physics import contact as hertz
 from orelift.physics.restitution import (
     WET_DRY, WET_LEGENDRE, WET_LUBRICATION, damping_from_restitution, lubrication_critical_stokes,
@@ -18,27 +18,28 @@ from orelift.physics.drag import (
     DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES, haberman_sayre, wall_factor_f1, wall_factor_f2,
 )
 from orelift.physics.flow import (
-    MOTION_FIGURE_EIGHT, MOTION_HARMONIC, PROFILE_POISEUILLE, PROFILE_POWER_LAW, axial_profile, riser_state,
+    PROFILE_POISEUILLE, PROFILE_POWER_LAW, SINUSOID_FIELDS, axial_profile, axis_motion,
 )
 
 GRAVITY = 9.81
 
 # float parameters
 (
-    P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_AMP, P_FREQ, P_PHASE, P_DP, P_RHO_P,
+    P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_FREQ, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_AMP_Y, P_PHASE_Y, P_ST_CRIT,
-) = range(34)
-N_PARAMS = 34
+    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_ST_CRIT,
+) = range(30)
+P_MOTION = 30  # the axis motion as sinusoids (:func:`motion_block`): base, in-line, extra harmonics
+N_PARAMS = P_MOTION + 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 
 # integer options
 (
-    O_DRAG_LAW, O_PROFILE, O_MOTION, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
+    O_DRAG_LAW, O_PROFILE, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
     O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
     O_HISTORY, O_CH_LAW, O_IMPULSIVE, O_MEI_ADRIAN,
-) = range(19)
-N_OPTIONS = 19
+) = range(18)
+N_OPTIONS = 18
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
@@ -59,7 +60,6 @@ N_SAMPLE = N_STATE + 3
 _DRAG_CODES = {"paper": DRAG_PAPER, "clift_gauvin": DRAG_CLIFT_GAUVIN, "stokes": DRAG_STOKES}
 _PROFILE_CODES = {"power_law": PROFILE_POWER_LAW, "poiseuille": PROFILE_POISEUILLE}
 _WET_CODES = {"dry": WET_DRY, "wet_legendre2005": WET_LEGENDRE, "wet_lubrication": WET_LUBRICATION}
-_MOTION_CODES = {"harmonic": MOTION_HARMONIC, "figure_eight": MOTION_FIGURE_EIGHT}
 
 
 def particle_mass(case: Case) -> float:
@@ -117,11 +117,8 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     p[P_U] = rs.axial_velocity
     p[P_N] = rs.profile_exponent
     p[P_EPS] = rs.axis_smoothing
-    p[P_AMP] = rs.motion.amplitude
     p[P_FREQ] = rs.motion.frequency
-    p[P_PHASE] = rs.motion.phase
-    p[P_AMP_Y] = rs.motion.amplitude_y
-    p[P_PHASE_Y] = rs.motion.phase_y
+    p[P_MOTION:] = motion_block(rs.motion)
     p[P_DP] = pt.diameter
     p[P_RHO_P] = pt.density
     p[P_KN] = c["kn"]
@@ -153,7 +150,6 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     o = np.zeros(N_OPTIONS, dtype=np.int64)
     o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]
     o[O_PROFILE] = _PROFILE_CODES[rs.profile]
-    o[O_MOTION] = _MOTION_CODES[rs.motion.kind]
     o[O_DRAG] = case.forces.drag
     o[O_LIFT] = case.forces.lift
     o[O_ADDED_MASS] = case.forces.added_mass
@@ -173,10 +169,24 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     return p, o
 
 
+def motion_block(motion) -> np.ndarray:
+    """``riser.motion`` as the sinusoids read by :func:`~orelift.physics.flow.axis_motion`: the base
+    x motion (eq. 29), the figure of eight's in-line y motion at 2f, then the extra harmonics."""
+    waves = [(motion.amplitude, 0.0, motion.frequency, motion.phase)]
+    if motion.kind == "figure_eight":
+        waves.append((0.0, motion.amplitude_y, 2.0 * motion.frequency, motion.phase_y))
+    for h in motion.harmonics:
+        waves.append((h.amplitude, 0.0, h.frequency, h.phase) if h.direction == "x" else
+                     (0.0, h.amplitude, h.frequency, h.phase))
+    block = np.zeros(N_PARAMS - P_MOTION)
+    block[0] = len(waves)
+    block[1:1 + SINUSOID_FIELDS * len(waves)] = np.ravel(waves)
+    return block
+
+
 def riser_motion(case: Case, t):
     """(x_c, y_c, u_cx, u_cy, a_cx, a_cy) of the case's riser axis at time(s) t."""
-    m = case.riser.motion
-    return riser_state(_MOTION_CODES[m.kind], m.amplitude, m.frequency, m.phase, m.amplitude_y, m.phase_y, t)
+    return axis_motion(motion_block(case.riser.motion), 0, t)
 
 
 def initial_state(case: Case) -> np.ndarray:

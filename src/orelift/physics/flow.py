@@ -9,29 +9,34 @@ import numpy as np
 
 from orelift._jit import kernel
 
-MOTION_HARMONIC = 0
-MOTION_FIGURE_EIGHT = 1
+# the axis motion as a sum of sinusoids, packed as [count, (x amplitude, y amplitude, frequency,
+# phase) per sinusoid]
+SINUSOID_FIELDS = 4
 
 PROFILE_POWER_LAW = 0
 PROFILE_POISEUILLE = 1
 
 
 @kernel
-def riser_state(code, amplitude, frequency, phase, amplitude_y, phase_y, t):
-    """Axis position, velocity and acceleration at time t: (x_c, y_c, u_cx, u_cy, a_cx, a_cy).
-
-    Harmonic (eq. 29): x_c = A sin(2 pi f t + phi0), y_c = 0. Figure of eight: the same x_c and the
-    in-line y_c = A_y sin(4 pi f t + phi_y) of vortex-induced vibration.
-    """
-    w = 2.0 * np.pi * frequency
-    s = np.sin(w * t + phase)
-    c = np.cos(w * t + phase)
-    yc, vcy, acy = 0.0 * s, 0.0 * s, 0.0 * s  # zeros of the type of t (float or array)
-    if code == MOTION_FIGURE_EIGHT:
-        sy = np.sin(2.0 * w * t + phase_y)
-        cy = np.cos(2.0 * w * t + phase_y)
-        yc, vcy, acy = amplitude_y * sy, 2.0 * w * amplitude_y * cy, -4.0 * w * w * amplitude_y * sy
-    return amplitude * s, yc, amplitude * w * c, vcy, -amplitude * w * w * s, acy
+def axis_motion(block, start, t):
+    """Axis position, velocity and acceleration at time(s) t, (x_c, y_c, u_cx, u_cy, a_cx, a_cy), of
+    the motion packed in ``block`` from ``start``: a sum of sinusoids (a_x, a_y) sin(2 pi f t + phi).
+    The paper's harmonic motion (eq. 29) is one x sinusoid; the figure of eight adds the in-line
+    y sinusoid at 2f; extra sinusoids model the multi-frequency excitation by ship, buffer and
+    collector that the paper names as the next step."""
+    x, y, vx, vy, ax, ay = 0.0 * t, 0.0 * t, 0.0 * t, 0.0 * t, 0.0 * t, 0.0 * t  # zeros of t's type
+    for k in range(int(block[start])):
+        i = start + 1 + SINUSOID_FIELDS * k
+        w = 2.0 * np.pi * block[i + 2]
+        s = np.sin(w * t + block[i + 3])
+        c = np.cos(w * t + block[i + 3])
+        x = x + block[i] * s
+        vx = vx + block[i] * w * c
+        ax = ax - block[i] * w * w * s
+        y = y + block[i + 1] * s
+        vy = vy + block[i + 1] * w * c
+        ay = ay - block[i + 1] * w * w * s
+    return x, y, vx, vy, ax, ay
 
 
 @kernel
