@@ -69,6 +69,20 @@ def test_wet_restitution_per_impact(model):
     assert (dry.events["restitution"] == 0.97).all()
 
 
+@pytest.mark.parametrize("force", ["clipped", "attractive"])
+def test_wet_impact_below_the_critical_stokes_number(force):
+    """St < St_c: the film law gives e = 0; the attractive dashpot takes its e -> 0 limit, the
+    clipped one its table's floor (2 %), and the run stays finite (no gravity: the contact ends)."""
+    c = load_case(None, {**WET_CASE, "contact.restitution_model": "wet_lubrication", "contact.roughness": 5e-8,
+                         "contact.normal_force": force, "release.z": 0.0016, "release.vz": -0.05, "forces.gravity": False,
+                         "run.duration": 0.005})
+    r = simulate(c)
+    assert r.status == "ok"
+    ev = r.events.iloc[0]
+    assert ev["restitution"] == 0.0  # St = 13 < St_c = 19.75
+    assert ev["rebound_normal_speed"] <= 0.025 * ev["impact_normal_speed"]
+
+
 def test_lubrication_law_is_the_film_momentum_balance():
     """The closed form e_dry (1 - St_c/St) against the integrated film: (m_p + m_f/2) dv/dt =
     -6 pi mu a^2 v/h from h = a to h_r, a dry rebound e_dry v, and the film again on the way out."""
@@ -154,9 +168,9 @@ def test_gondret_first_bounces():
     # the wet model lowers e with every slower impact, with the same settings for every bounce
     e = [row["restitution_used"] for row in data["table"]]
     assert e[0] > e[1] > e[2]
-    # the like-with-like reading matters: the exact rebound at contact end is 9-47 % faster
+    # the like-with-like reading matters: the exact rebound at contact end is 14-44 % faster
     for row in data["table"]:
-        assert row["rebound_v_sim_exact"] > 1.09 * row["rebound_v_sim"]
+        assert row["rebound_v_sim_exact"] > 1.12 * row["rebound_v_sim"]
 
 
 def test_gondret_derived_rebound_lags_the_exact_one():
@@ -169,3 +183,21 @@ def test_gondret_derived_rebound_lags_the_exact_one():
     (lo, t_impact), = gondret.impacts(t, gap, 1)
     assert t_impact == pytest.approx(0.0, abs=1e-8)
     assert gondret.derived_rebound(t, gap, lo) == pytest.approx(0.4 - 10.0 * 0.002 - 10 * 1e-9, rel=1e-6)
+
+
+def test_gondret_reading_recovers_the_sampling_phase():
+    """A 'simulation' that is the sampled curve itself, 3.3 ms later: read like the data, it gives
+    back the data's samples (and so the same derived rebound), although the line estimate of an
+    accelerating approach misses the true impact."""
+    from orelift.validation import gondret
+
+    def curve(t):  # falling with g = 8 m/s^2, impact at t = 0, rebound at 0.2 m/s
+        return np.where(t < 0, 0.3 * -t + 4.0 * t**2, 0.2 * t - 6.0 * t**2)
+
+    t_d = np.arange(-0.0101, 0.02, 0.002)
+    (lo, t_impact), = gondret.impacts(t_d, curve(t_d), 1)
+    assert abs(t_impact) > 1e-5  # the estimate is biased
+    t_s = np.linspace(-0.02, 0.04, 600001)
+    t_read, gap_read = gondret.read_like_the_data(t_d, t_impact, lo, t_s, curve(t_s - 0.0033), 0.0033)
+    np.testing.assert_allclose(t_read - t_d, 0.0033, atol=1e-9)
+    np.testing.assert_allclose(gap_read, curve(t_d), atol=1e-9)

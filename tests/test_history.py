@@ -140,9 +140,21 @@ def test_mei_adrian_quadrature_matches_direct_integration():
         return 4 * u * dw(tau) / (1 + beta_of_w(w(tau)) * u**3) ** 2
 
     want = quad(integrand, 0, t_end**0.25, args=(lambda x: H.mei_adrian_beta(x, RE_PER_SLIP, UNIT),), limit=200)[0]
-    assert got == pytest.approx(want, rel=2e-3)
+    assert got == pytest.approx(want, rel=1e-3)
     basset = quad(integrand, 0, t_end**0.25, args=(lambda x: 0.0,), limit=200)[0]
     assert basset > 3 * want
+
+
+def test_mei_adrian_local_step_factors():
+    """The current step's integrals of (1 + x u^(3/4))^-2 against u^-1/2 and u^-1/2 (1 - u), over
+    Basset's, against adaptive quadrature."""
+    from scipy.integrate import quad
+
+    assert H.local_step_factors(0.0) == (pytest.approx(1.0, abs=1e-14), pytest.approx(1.0, abs=1e-14))
+    for x in (0.1, 1.0, 10.0):
+        a0 = 0.5 * quad(lambda u, x: u**-0.5 / (1 + x * u**0.75) ** 2, 0, 1, args=(x,), limit=200)[0]
+        a1 = 0.75 * quad(lambda u, x: u**-0.5 * (1 - u) / (1 + x * u**0.75) ** 2, 0, 1, args=(x,), limit=200)[0]
+        assert H.local_step_factors(x) == (pytest.approx(a0, rel=1e-4), pytest.approx(a1, rel=1e-4))
 
 
 def test_mei_adrian_tends_to_basset_at_low_reynolds_number():

@@ -21,9 +21,9 @@ Production method. The integral is split at the last accepted time t_n:
   step is O(modes) and the memory is fixed (the tail of van Hinsberg et al. 2011, without a window:
   the modes resolve the kernel down to s_min, far below any step). For Mei & Adrian each step's
   slip change enters mode j with a_j phi(r_j/beta^(4/3)), beta of the step's mid slip;
-- the current step, int_{t_n}^t, uses the exact Basset kernel on the quadratic through w_n, w'_n and
-  the stage value w(t): 2 w'_n sqrt(H) + (8/3)(w(t) - w_n - w'_n H)/sqrt(H), H = t - t_n, times
-  the mean of (1 + beta s^(3/4))^-2 against 1/sqrt(s) over the step for Mei & Adrian.
+- the current step, int_{t_n}^t, uses the exact kernel on the quadratic through w_n, w'_n and the
+  stage value w(t): 2 w'_n sqrt(H) + (8/3)(w(t) - w_n - w'_n H)/sqrt(H), H = t - t_n, for Basset;
+  for Mei & Adrian each term times its integral of (1 + beta s^(3/4))^-2 (:func:`local_step_factors`).
 Committing happens only on accepted steps. Local error O(h^{5/2}) in I, so the solution converges
 with order >= 2.
 
@@ -52,8 +52,8 @@ N_HS = 10
 H_RATE, H_WEIGHT, H_Z = 0, 1, 2
 # beta = (nu/d^2)^(3/4) MA_BETA_FACTOR (Re/f_H)^(3/2) of the Mei-Adrian kernel
 MA_BETA_FACTOR = math.sqrt(math.pi) * (4.0 * math.pi) ** -0.25
-# 6-point Gauss-Legendre rule on [0, 1] for the local-step factor of the Mei-Adrian kernel
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
+# 8-point Gauss-Legendre rule on [0, 1] for the local-step factors of the Mei-Adrian kernel
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 GL_X, GL_W = 0.5 * (_GL_X + 1.0), 0.5 * _GL_W
 
 
@@ -150,20 +150,27 @@ def mode_filter(table, j, beta43):
 def kernel_sum(table, s, beta=0.0):
     """sum_j a_j phi_j exp(-r_j s): the approximation of 1/sqrt(s), or of the Mei-Adrian kernel
     with phi_j = :func:`mode_filter` for beta > 0."""
+    beta43 = beta ** (4.0 / 3.0)
     acc = 0.0
     for j in range(table.shape[0]):
-        acc += table[j, H_WEIGHT] * mode_filter(table, j, beta ** (4.0 / 3.0)) * math.exp(-table[j, H_RATE] * s)
+        acc += table[j, H_WEIGHT] * mode_filter(table, j, beta43) * math.exp(-table[j, H_RATE] * s)
     return acc
 
 
 @kernel
-def local_step_factor(x):
-    """Mean of (1 + x u^(3/4))^-2 against 1/sqrt(u) on [0, 1] (u = s/H, x = beta H^(3/4)):
-    int_0^1 (1 + x v^(3/2))^-2 dv by Gauss-Legendre; 1 at x = 0."""
-    acc = 0.0
+def local_step_factors(x):
+    """(A0, A1): the Mei-Adrian local step over Basset's for the constant and the linear part of
+    w' (u = s/H, x = beta H^(3/4), psi = (1 + x u^(3/4))^-2):
+    A0 = (1/2) int_0^1 u^-1/2 psi du, A1 = (3/4) int_0^1 u^-1/2 (1 - u) psi du, both 1 at x = 0;
+    with u = z^4 the integrands are smooth (Gauss-Legendre in z)."""
+    a0 = a1 = 0.0
     for i in range(GL_X.shape[0]):
-        acc += GL_W[i] / (1.0 + x * GL_X[i] ** 1.5) ** 2
-    return acc
+        z = GL_X[i]
+        z2 = z * z
+        f = GL_W[i] * 2.0 * z / (1.0 + x * z2 * z) ** 2
+        a0 += f
+        a1 += f * (1.0 - z2 * z2)
+    return a0, 1.5 * a1
 
 
 @kernel
@@ -192,7 +199,7 @@ def _moments(lam):
 @kernel
 def history_integral(table, hs, t, wx, wy, wz, beta=0.0):
     """I(t) (3 components) for the slip (wx, wy, wz) at time t >= t_n: decayed committed modes
-    plus the local part (exact for Basset; for Mei-Adrian times :func:`local_step_factor` at the
+    plus the local part (exact for Basset; for Mei-Adrian with :func:`local_step_factors` at the
     current slip's ``beta``)."""
     big_h = t - hs[HS_T]
     ix = iy = iz = 0.0
@@ -206,11 +213,11 @@ def history_integral(table, hs, t, wx, wy, wz, beta=0.0):
         iz += f * table[j, H_Z + 2]
     if big_h > 0.0:
         root = math.sqrt(big_h)
-        c = 1.0 if beta == 0.0 else local_step_factor(beta * big_h ** 0.75)
+        c0, c1 = (1.0, 1.0) if beta == 0.0 else local_step_factors(beta * big_h ** 0.75)
         gx, gy, gz = hs[HS_G], hs[HS_G + 1], hs[HS_G + 2]
-        ix += c * (2.0 * gx * root + (8.0 / 3.0) * (wx - hs[HS_W] - gx * big_h) / root)
-        iy += c * (2.0 * gy * root + (8.0 / 3.0) * (wy - hs[HS_W + 1] - gy * big_h) / root)
-        iz += c * (2.0 * gz * root + (8.0 / 3.0) * (wz - hs[HS_W + 2] - gz * big_h) / root)
+        ix += c0 * 2.0 * gx * root + c1 * (8.0 / 3.0) * (wx - hs[HS_W] - gx * big_h) / root
+        iy += c0 * 2.0 * gy * root + c1 * (8.0 / 3.0) * (wy - hs[HS_W + 1] - gy * big_h) / root
+        iz += c0 * 2.0 * gz * root + c1 * (8.0 / 3.0) * (wz - hs[HS_W + 2] - gz * big_h) / root
     return ix, iy, iz
 
 

@@ -51,9 +51,12 @@ def lubrication_critical_stokes(e_dry, roughness, diameter, rho_p, rho_added):
 
 @kernel
 def closed_form_damping(e):
-    """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model)."""
+    """C = sqrt(5)|ln e| / sqrt(ln^2 e + pi^2) (Tsuji-type dashpot, as in LIGGGHTS' hertz model);
+    its limit sqrt(5) at e = 0 (no rebound)."""
     if e >= 1.0:
         return 0.0
+    if e <= 0.0:
+        return math.sqrt(5.0)
     le = math.log(e)
     return math.sqrt(5.0) * abs(le) / math.sqrt(le * le + math.pi ** 2)
 
@@ -123,7 +126,8 @@ def damping_from_restitution(e, clipped):
 @kernel
 def damping_for(e, clipped):
     """Compiled look-up for impacts decided inside the kernel (wet model): the closed form, or the
-    clipped table (clamped to its lowest e, 0.02)."""
+    clipped table (clamped to its lowest e, 0.02: a wet impact below St_c leaves at 2 % of its
+    impact speed instead of sticking)."""
     if e >= 1.0:
         return 0.0
     if not clipped:

@@ -16,9 +16,9 @@ Modelling choices, the same for every bounce and stated in the output:
 The data-derived rebound velocity of a bounce is the largest of the record's central-difference
 velocities in the six samples (12 ms) after the impact, as the data file derives them (2 ms
 sampling: they lag the true rebound). The simulation is compared like with like: its gap is read
-at the data's sampling times counted from its own impact (the data's impact time is where the
-straight line through the last two samples before the lowest one meets the wall) and differenced
-the same way. Its exact speed at contact end is reported beside it.
+every 2 ms with the phase that puts its impact, estimated the same way, where the data's is (the
+estimate: where the straight line through the last two samples before the lowest one meets the
+wall), and differenced the same way. Its exact speed at contact end is reported beside it.
 """
 
 from __future__ import annotations
@@ -65,15 +65,30 @@ def load_data(path: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndar
     return d["t_s"].to_numpy(), d["gap_m"].to_numpy(), d["v_derived_m_s"].to_numpy()
 
 
+def line_impact(t: np.ndarray, gap: np.ndarray, lo: int) -> float:
+    """Where the straight line through the two samples before index ``lo`` meets the wall."""
+    slope = (gap[lo - 1] - gap[lo - 2]) / (t[lo - 1] - t[lo - 2])
+    return float(t[lo - 1] - gap[lo - 1] / slope)
+
+
 def impacts(t: np.ndarray, gap: np.ndarray, n: int = 3) -> list[tuple[int, float]]:
-    """Per impact of a sampled gap record: (index of the lowest sample, impact time where the
-    straight line through the two samples before it meets the wall)."""
-    lows = [i for i in range(2, len(gap) - 1) if gap[i] < gap[i - 1] and gap[i] <= gap[i + 1]]
-    out = []
-    for lo in lows[:n]:
-        slope, offset = np.polyfit(t[lo - 2:lo], gap[lo - 2:lo], 1)
-        out.append((lo, -offset / slope))
-    return out
+    """Per impact of a sampled gap record: (index of the lowest sample, :func:`line_impact`), for
+    the lowest samples reached by a falling approach."""
+    lows = [i for i in range(2, len(gap) - 1)
+            if gap[i] < gap[i - 1] and gap[i] <= gap[i + 1] and gap[i - 1] < gap[i - 2]]
+    return [(lo, line_impact(t, gap, lo)) for lo in lows[:n]]
+
+
+def read_like_the_data(t_d, t_impact, lo, t_s, gap_s, t_sim_impact, rounds=6):
+    """The simulated gap (t_s, gap_s) read at the data's times t_d shifted so that its impact,
+    estimated by :func:`line_impact` from the same samples, falls at the data's estimate t_impact
+    (starting from its exact impact time t_sim_impact). Returns (times read, gaps)."""
+    shift = t_sim_impact - t_impact
+    for _ in range(rounds):
+        t_read = t_d + shift
+        gap = np.interp(t_read, t_s, gap_s)
+        shift += line_impact(t_read, gap, lo) - shift - t_impact
+    return t_read, gap
 
 
 def derived_rebound(t: np.ndarray, gap: np.ndarray, lo: int) -> float:
@@ -102,17 +117,19 @@ def run():
     gap_s = r.dataset["particle_position"].sel(component="z").to_numpy() - RADIUS
     ev = r.events
     exp_apex, sim_apex = apexes(t_d, gap_d), apexes(t_d, np.interp(t_d, t_s, gap_s))
+    t_contacts = ev["t_start"].to_numpy() + t_d[0]
     checks, rows = [], []
     for k, (lo, t_impact) in enumerate(impacts(t_d, gap_d), start=1):
         v_exp = derived_rebound(t_d, gap_d, lo)
         row = {"bounce": k, "impact_time_exp_s": t_impact, "rebound_v_exp": v_exp}
         if k <= len(ev):
-            t_read = t_d - t_impact + (ev["t_start"].iloc[k - 1] + t_d[0])  # the data's sampling, from the simulated impact
-            row.update({"impact_time_sim_s": float(ev["t_start"].iloc[k - 1] + t_d[0]),
-                        "rebound_v_sim": derived_rebound(t_read, np.interp(t_read, t_s, gap_s), lo),
-                        "rebound_v_sim_exact": float(ev["rebound_normal_speed"].iloc[k - 1]),
-                        "impact_v_sim": float(ev["impact_normal_speed"].iloc[k - 1]),
-                        "restitution_used": float(ev["restitution"].iloc[k - 1])})
+            e = ev.iloc[k - 1]
+            t_read, gap_read = read_like_the_data(t_d, t_impact, lo, t_s, gap_s, t_contacts[k - 1])
+            row.update({"impact_time_sim_s": float(t_contacts[k - 1]),
+                        "rebound_v_sim": derived_rebound(t_read, gap_read, lo),
+                        "rebound_v_sim_exact": float(e["rebound_normal_speed"]),
+                        "impact_v_sim": float(e["impact_normal_speed"]),
+                        "restitution_used": float(e["restitution"])})
         if k <= len(exp_apex):
             row.update({"apex_time_exp_s": exp_apex[k - 1][0], "apex_height_exp_mm": exp_apex[k - 1][1] * 1e3})
         if k <= len(sim_apex):
@@ -131,7 +148,7 @@ def run():
 
 def choices(case) -> list[dict]:
     """The modelling choices of this case, one record each, as printed and written with the checks."""
-    from orelift.core.params import P_ST_CRIT, pack
+    from orelift.physics.restitution import lubrication_critical_stokes
 
     pt, f, c, fo = case.particle, case.fluid, case.contact, case.forces
     rows = {
@@ -147,8 +164,9 @@ def choices(case) -> list[dict]:
                    f"through the first {RELEASE_SAMPLES} samples",
         "contact": f"Hertz spring-dashpot, normal force {c.normal_force}, e_dry = {c.restitution:g}",
         "wet restitution": f"{c.restitution_model}: e = e_dry (1 - St_c/St), St = rho_p d v_impact/(9 mu_f), "
-                           f"roughness h_r = {c.roughness * 1e9:g} nm, St_c = {pack(case)[0][P_ST_CRIT]:.4g}",
+                           f"roughness h_r = {c.roughness * 1e9:g} nm, St_c = "
+                           f"{lubrication_critical_stokes(c.restitution, c.roughness, pt.diameter, pt.density, f.density):.4g}",
         "rebound velocity": f"largest central difference in the {REBOUND_SAMPLES} samples after an impact; "
-                            "the simulation is read at the data's times counted from its own impact",
+                            "the simulation read every 2 ms with its estimated impact where the data's is",
     }
     return [{"choice": k, "value": v} for k, v in rows.items()]
