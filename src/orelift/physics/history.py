@@ -20,7 +20,8 @@ Production method. The integral is split at the last accepted time t_n:
   accepted step with a_j w' from the cubic Hermite interpolant of (w, w') at its ends, so the cost per
   step is O(modes) and the memory is fixed (the tail of van Hinsberg et al. 2011, without a window:
   the modes resolve the kernel down to s_min, far below any step). For Mei & Adrian each step's
-  slip change enters mode j with a_j phi(r_j/beta^(4/3)), beta of the step's mid slip;
+  slip change enters mode j with a_j phi(r_j/beta^(4/3)), averaged over the step's two Gauss
+  points (beta of the Hermite slip there);
 - the current step, int_{t_n}^t, uses the exact kernel on the quadratic through w_n, w'_n and the
   stage value w(t): 2 w'_n sqrt(H) + (8/3)(w(t) - w_n - w'_n H)/sqrt(H), H = t - t_n, for Basset;
   for Mei & Adrian each term times its integral of (1 + beta s^(3/4))^-2 (:func:`local_step_factors`).
