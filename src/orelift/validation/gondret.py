@@ -116,6 +116,7 @@ def run():
     t_s = r.dataset["time"].to_numpy() + t_d[0]
     gap_s = r.dataset["particle_position"].sel(component="z").to_numpy() - RADIUS
     ev = r.events
+    ev = ev[ev["impact_normal_speed"] >= 0.05 * ev["impact_normal_speed"].max()]  # bounces, not chatter
     exp_apex, sim_apex = apexes(t_d, gap_d), apexes(t_d, np.interp(t_d, t_s, gap_s))
     t_contacts = ev["t_start"].to_numpy() + t_d[0]
     checks, rows = [], []
