@@ -1,5 +1,6 @@
 """Parameter sweeps: specs, the Zarr store, local and Dask backends, interruption and resume."""
 
+import json
 import os
 import signal
 import subprocess
@@ -163,3 +164,17 @@ def test_text_axis_is_stored_as_strings_without_warnings(tmp_path):
         ds = sw.run(sw.load_spec(f), tmp_path / "s.zarr", workers=1)
     assert list(ds["riser.motion.kind"].values) == ["harmonic", "figure_eight"]
     assert ds["xr_am_over_D"].values[0] == ds["xr_am_over_D"].values[1]  # A_y = 0: the same motion
+
+
+def test_structured_axis_is_stored_as_json_text(tmp_path):
+    """A list-valued key (extra harmonics of the riser motion) as an axis: each case runs with its
+    list, and the store keeps it as JSON text that reads back to the same list."""
+    f = tmp_path / "s.toml"
+    f.write_text('[base]\n"run.periods" = 4\n"run.averaging_periods" = 2\n'
+                 '[axes]\n"riser.motion.harmonics" = [[], [{amplitude = 0.0, frequency = 3.0}], '
+                 '[{amplitude = 0.02, frequency = 3.0}]]\n')
+    ds = sw.run(sw.load_spec(f), tmp_path / "s.zarr", workers=1)
+    assert [json.loads(v) for v in ds["riser.motion.harmonics"].values] == [
+        [], [{"amplitude": 0.0, "frequency": 3.0}], [{"amplitude": 0.02, "frequency": 3.0}]]
+    xr_am = ds["xr_am_over_D"].values
+    assert xr_am[0] == xr_am[1] != xr_am[2]  # a zero-amplitude harmonic is no harmonic

@@ -144,7 +144,11 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
     n = len(rows)
     data = {}
     for key in spec.axes:
-        vals = np.array([r[key] for r in rows])
+        raw = [r[key] for r in rows]
+        if any(isinstance(v, list | dict) for v in raw):  # e.g. riser.motion.harmonics: JSON text
+            vals = np.array([json.dumps(v, sort_keys=True) for v in raw], dtype=object)
+        else:
+            vals = np.array(raw)
         if vals.dtype.kind == "U":  # a text axis (a model choice): variable-length strings, as status
             vals = vals.astype(object)
         data[key] = ("case", vals)
