@@ -78,6 +78,7 @@ BAD = [
     (["--set", "release.x=0.05"], "release offset"),
     (["--set", "contact.roughness=0.01"], "contact.roughness = 0.01 m must be smaller than the particle radius"),
     (["--set", "contact.roughness=0"], "contact.roughness"),
+    (["--set", "riser.motion.harmonics=[{amplitude = 0.01}]"], "riser.motion.harmonics.0.frequency is required ([Hz])"),
     (["--set", "forces.history_kernel=mei_adrian", "--set", "forces.history_coefficient=michaelides_roig"],
      "cannot be combined with forces.history_kernel = 'mei_adrian'"),
     (["--set", "run.periods=10", "--set", "run.averaging_periods=20"], "run.averaging_periods"),

@@ -10,6 +10,7 @@ import difflib
 import functools
 import math
 import tomllib
+import typing
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -342,10 +343,14 @@ def config_keys() -> tuple[str, ...]:
 
 
 def _description(loc: tuple) -> str:
-    """The schema description (with units) of the field at ``loc``, if there is one."""
+    """The schema description (with units) of the field at ``loc``, if there is one (list items,
+    such as ``riser.motion.harmonics.0.frequency``, are looked up in the item model)."""
     model: Any = Case
     field = None
     for part in loc:
+        if isinstance(part, int):
+            model = next(iter(typing.get_args(model)), None)
+            continue
         fields = getattr(model, "model_fields", {})
         if part not in fields:
             return ""
@@ -368,6 +373,9 @@ def _format_error(exc: ValidationError) -> str:
             lines.append(unknown_key(key, config_keys()))
         elif not key:
             lines.append(err["msg"].removeprefix("Value error, "))
+        elif err["type"] == "missing":
+            desc = _description(err["loc"])
+            lines.append(f"{key} is required" + (f" ({desc})" if desc else ""))
         else:
             desc = _description(err["loc"])
             lines.append(f"{key} = {err['input']!r}: {err['msg']}" + (f" ({desc})" if desc else ""))
