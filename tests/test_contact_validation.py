@@ -201,3 +201,23 @@ def test_gondret_reading_recovers_the_sampling_phase():
     t_read, gap_read = gondret.read_like_the_data(t_d, t_impact, lo, t_s, curve(t_s - 0.0033), 0.0033)
     np.testing.assert_allclose(t_read - t_d, 0.0033, atol=1e-9)
     np.testing.assert_allclose(gap_read, curve(t_d), atol=1e-9)
+
+
+def test_resting_contact_settles_at_the_static_hertz_overlap():
+    """A steel sphere settling on the wall in oil ends at rest with the overlap where the Hertz
+    force carries its buoyant weight, delta = ((rho_p - rho_f) V g/k_n)^(2/3); once the impact is
+    over (4 t_c) the sustained contact is stepped by the error control, not at t_c/N (it took
+    ~200 000 steps over 0.15 s of rest)."""
+    from orelift.core.params import contact_constants
+
+    c = load_case(None, {**WET_CASE, "contact.restitution_model": "wet_lubrication", "contact.roughness": 5e-8,
+                         "run.duration": 0.2})
+    r = simulate(c)
+    assert r.status == "ok"
+    weight = (7800.0 - 935.0) * math.pi / 6 * 0.003**3 * 9.81
+    static = (weight / contact_constants(c)["kn"]) ** (2 / 3)
+    z = r.dataset["particle_position"].sel(component="z").to_numpy()
+    assert 0.0015 - z[-1] == pytest.approx(static, rel=1e-5)
+    assert np.isnan(r.events["t_end"].iloc[-1])  # the last contact never ends: the sphere rests
+    assert r.timing["steps"] < 20_000
+    assert r.events["step_ok"].all()  # the impacts themselves stay resolved at t_c/N

@@ -30,7 +30,7 @@ EVENT_COLUMNS = {
     "max_overlap": (ig.E_MAX_OVERLAP, "m", "largest overlap delta_n (eq. 20) at step ends"),
     "hertz_time": (ig.E_T_HERTZ, "s", "elastic Hertz contact time at the impact speed"),
     "steps": (ig.E_STEPS, "1", "integration steps taken in contact"),
-    "max_step": (ig.E_H_MAX, "s", "largest integration step taken in contact"),
+    "max_step": (ig.E_H_MAX, "s", f"largest integration step taken in the impact (its first {ig.SUSTAINED_CONTACT:g} t_c)"),
     "restitution": (ig.E_RESTITUTION, "1", "restitution the dashpot was set for at this impact"),
 }
 STEP_GUARD = 50  # a contact step above t_c / 50 is reported (LIGGGHTS' fix check/timestep/gran)

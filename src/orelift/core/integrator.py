@@ -32,10 +32,14 @@ from orelift.physics.restitution import damping_for, wet_restitution
 ) = range(9)
 E_Y_START = 9  # 6 entries: position and velocity at contact start
 E_Y_END = 15  # 6 entries at contact end
-E_H_MAX = 21  # largest step taken in contact
+E_H_MAX = 21  # largest step taken in the impact (the first SUSTAINED_CONTACT t_c of the contact)
 E_RESTITUTION = 22  # restitution the dashpot was set for at this impact (wet model: per impact)
 E_DASHPOT = 23  # the dashpot constant C_n used through this contact
 N_EVENT_FIELDS = 24
+
+# a contact older than this many Hertz times t_c is sustained (resting or sliding on the wall): the
+# impact is over, and the step is left to the error control instead of t_c/N
+SUSTAINED_CONTACT = 4.0
 
 # counters returned alongside the status
 (C_STEPS, C_REJECTED, C_RHS, C_CONTACT_STEPS) = range(4)
@@ -278,9 +282,10 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
             code = status.MAX_STEPS
             break
         step_fixed = fixed and in_phase
+        impact = touching and t - events[n_ev - 1, E_T_START] <= SUSTAINED_CONTACT * events[n_ev - 1, E_T_HERTZ]
         if step_fixed:
             h = p[P_H_CONTACT_FIXED]
-        elif in_phase:
+        elif in_phase and (impact or not touching):
             h = min(h, h_contact)
         else:
             h = min(h, h_free)
@@ -376,7 +381,8 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
         if touching and in_phase:
             ev = events[n_ev - 1]
             ev[E_STEPS] += 1.0
-            ev[E_H_MAX] = max(ev[E_H_MAX], theta_cut * h)
+            if impact or step_fixed:
+                ev[E_H_MAX] = max(ev[E_H_MAX], theta_cut * h)
             ev[E_MAX_OVERLAP] = max(ev[E_MAX_OVERLAP], d_new)
             if d_new > p[P_MAX_OVERLAP]:
                 code = status.WALL_PENETRATION
