@@ -18,10 +18,11 @@ from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
     N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
     P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
-    P_H_CONTACT_FIXED, P_H_FREE, P_MAX_OVERLAP, P_MU_F, P_RHO_F, P_RHO_P, P_RTOL, P_ST_CRIT,
+    P_H_CONTACT_FIXED, P_H_FREE, P_MA_UNIT, P_MAX_OVERLAP, P_MU_F, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_RTOL,
+    P_ST_CRIT,
 )
 from orelift.core.geometry import wall
-from orelift.core.rhs import force_terms, mei_adrian_scales, overlap, slip_and_rate
+from orelift.core.rhs import force_terms, overlap, slip_and_rate
 from orelift.physics.contact import hertz_contact_time
 from orelift.physics.history import HS_G, HS_W, HS_W0, N_HS, commit
 from orelift.physics.restitution import damping_for, wet_restitution
@@ -418,8 +419,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
         rejected = False
         if o[O_HISTORY]:  # the history is committed on accepted steps only
             w_new, g_new = slip_and_rate(t, y, k[0], p, o)
-            re_per_slip, unit = mei_adrian_scales(p, o)
-            commit(hist, hs, t, w_new, g_new, re_per_slip, unit)
+            commit(hist, hs, t, w_new, g_new, p[P_RE_PER_SLIP], p[P_MA_UNIT])
 
     y_final[:] = ynew if code == status.NON_FINITE or code == status.WALL_PENETRATION else y
     return code, n_ev, t

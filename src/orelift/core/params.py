@@ -28,18 +28,18 @@ GRAVITY = 9.81
     P_RHO_F, P_MU_F, P_RADIUS, P_U, P_N, P_EPS, P_FREQ, P_DP, P_RHO_P,
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
-    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_ST_CRIT,
-) = range(30)
-P_MOTION = 30  # the axis motion as sinusoids (:func:`motion_block`): base, in-line, extra harmonics
+    P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_ST_CRIT, P_RE_PER_SLIP, P_MA_UNIT,
+) = range(32)
+P_MOTION = 32  # the axis motion as sinusoids (:func:`motion_block`): base, in-line, extra harmonics
 N_PARAMS = P_MOTION + 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 
 # integer options
 (
     O_DRAG_LAW, O_PROFILE, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
     O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
-    O_HISTORY, O_CH_LAW, O_IMPULSIVE, O_MEI_ADRIAN,
-) = range(18)
-N_OPTIONS = 18
+    O_HISTORY, O_CH_LAW, O_IMPULSIVE,
+) = range(17)
+N_OPTIONS = 17
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
@@ -143,6 +143,10 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
         case.contact.restitution, case.contact.roughness, pt.diameter, pt.density,
         fl.density if case.forces.added_mass else 0.0,
     )
+    # Mei-Adrian kernel: Re per unit slip d/nu, and (nu/d^2)^(3/4), which is 0 for the Basset kernel
+    nu = fl.viscosity / fl.density
+    p[P_RE_PER_SLIP] = pt.diameter / nu
+    p[P_MA_UNIT] = (nu / pt.diameter ** 2) ** 0.75 if case.forces.history_kernel == "mei_adrian" else 0.0
     # the impulsive initial-slip term w(0)/sqrt(t) is evaluated no closer to t = 0 than 1e-12 t_p,
     # which changes the velocity by about (c/sqrt(pi)) 1e-6 of the initial slip
     p[P_T_FLOOR] = 1e-12 * pt.density * pt.diameter ** 2 / (18.0 * fl.viscosity)
@@ -164,7 +168,6 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
     o[O_WET] = _WET_CODES[case.contact.restitution_model]
     o[O_HISTORY] = case.forces.history
     o[O_IMPULSIVE] = case.release.slip_history == "impulsive"
-    o[O_MEI_ADRIAN] = case.forces.history_kernel == "mei_adrian"
     o[O_CH_LAW] = CH_MICHAELIDES_ROIG if case.forces.history_coefficient == "michaelides_roig" else CH_BASSET
     return p, o
 

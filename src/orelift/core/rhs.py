@@ -9,8 +9,8 @@ import numpy as np
 from orelift._jit import kernel
 from orelift.core.params import (
     CH_MICHAELIDES_ROIG, N_STATE, O_ADDED_MASS, O_AM_PATH, O_CH_LAW, O_CLIPPED, O_CONTACT, O_DRAG,
-    O_DRAG_LAW, O_GRAVITY, O_HISTORY, O_LIFT, O_MEI_ADRIAN, O_PRESSURE, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
-    P_KN, P_KT0, P_M_DAMP, P_MU_C, P_MU_F, P_RHO_F, P_RHO_P, P_T_FLOOR, T_ADDED_MASS, T_CONTACT, T_DRAG,
+    O_DRAG_LAW, O_GRAVITY, O_HISTORY, O_LIFT, O_PRESSURE, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
+    P_KN, P_KT0, P_M_DAMP, P_MA_UNIT, P_MU_C, P_MU_F, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_T_FLOOR, T_ADDED_MASS, T_CONTACT, T_DRAG,
     T_GRAVITY, T_HISTORY, T_LIFT, T_PRESSURE,
 )
 from orelift.core.geometry import axis, fluid, fluid_at, wall, wall_at
@@ -124,23 +124,16 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
         rate = math.sqrt(hs[HS_G] ** 2 + hs[HS_G + 1] ** 2 + hs[HS_G + 2] ** 2)
         ch = michaelides_roig(re_p, slip, rate, dp)
     k = ch * 0.25 * dp * dp * math.sqrt(math.pi * p[P_RHO_F] * p[P_MU_F])
-    re_per_slip, unit = mei_adrian_scales(p, o)
-    beta = mei_adrian_beta(slip, re_per_slip, unit)
-    beta0 = mei_adrian_beta(math.sqrt(hs[HS_W0] ** 2 + hs[HS_W0 + 1] ** 2 + hs[HS_W0 + 2] ** 2), re_per_slip, unit)
+    beta = beta0 = 0.0  # the Basset kernel
+    unit = p[P_MA_UNIT]
+    if unit > 0.0:
+        beta = mei_adrian_beta(slip, p[P_RE_PER_SLIP], unit)
+        beta0 = mei_adrian_beta(math.sqrt(hs[HS_W0] ** 2 + hs[HS_W0 + 1] ** 2 + hs[HS_W0 + 2] ** 2), p[P_RE_PER_SLIP], unit)
     ix, iy, iz = history_integral(hist, hs, t, wx, wy, wz, beta)
     impulsive = mei_adrian_kernel(max(t, p[P_T_FLOOR]), beta0)  # the run starts at t = 0
     out[0] = k * (ix + hs[HS_W0] * impulsive)
     out[1] = k * (iy + hs[HS_W0 + 1] * impulsive)
     out[2] = k * (iz + hs[HS_W0 + 2] * impulsive)
-
-
-@kernel
-def mei_adrian_scales(p, o):
-    """(d/nu, (nu/d^2)^(3/4)) for :func:`~orelift.physics.history.mei_adrian_beta`; the second is
-    0 (the Basset kernel) unless the Mei-Adrian kernel is chosen."""
-    nu = p[P_MU_F] / p[P_RHO_F]
-    unit = (nu / (p[P_DP] * p[P_DP])) ** 0.75 if o[O_MEI_ADRIAN] else 0.0
-    return p[P_DP] / nu, unit
 
 
 @kernel

@@ -118,15 +118,15 @@ def run():
     ev = r.events
     ev = ev[ev["impact_normal_speed"] >= 0.05 * ev["impact_normal_speed"].max()]  # bounces, not chatter
     exp_apex, sim_apex = apexes(t_d, gap_d), apexes(t_d, np.interp(t_d, t_s, gap_s))
-    t_contacts = ev["t_start"].to_numpy() + t_d[0]
     checks, rows = [], []
     for k, (lo, t_impact) in enumerate(impacts(t_d, gap_d), start=1):
         v_exp = derived_rebound(t_d, gap_d, lo)
         row = {"bounce": k, "impact_time_exp_s": t_impact, "rebound_v_exp": v_exp}
         if k <= len(ev):
             e = ev.iloc[k - 1]
-            t_read, gap_read = read_like_the_data(t_d, t_impact, lo, t_s, gap_s, t_contacts[k - 1])
-            row.update({"impact_time_sim_s": float(t_contacts[k - 1]),
+            t_sim = float(e["t_start"] + t_d[0])
+            t_read, gap_read = read_like_the_data(t_d, t_impact, lo, t_s, gap_s, t_sim)
+            row.update({"impact_time_sim_s": t_sim,
                         "rebound_v_sim": derived_rebound(t_read, gap_read, lo),
                         "rebound_v_sim_exact": float(e["rebound_normal_speed"]),
                         "impact_v_sim": float(e["impact_normal_speed"]),
