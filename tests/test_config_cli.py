@@ -146,3 +146,50 @@ def test_wide_record_tables_are_printed_one_row_per_field():
     narrow = [{"a": 1, "b": 2.0}, {"a": 2, "b": 3.0}]
     table = _record_table("narrow", narrow)
     assert [c.header for c in table.columns] == ["a", "b"] and table.row_count == 2
+
+
+@pytest.mark.parametrize("command", [["run"], ["validate", "--only", "exact"], ["paper", "--study", "S2"]])
+def test_out_that_is_a_file_exit_2(command, tmp_path):
+    target = tmp_path / "results.txt"
+    target.write_text("keep me")
+    res = runner.invoke(app, [*command, "--out", str(target)])
+    assert res.exit_code == 2, res.output
+    assert f"--out {target}: {target} is an existing file, not a folder" in res.output
+    assert "Traceback" not in res.output and target.read_text() == "keep me"
+
+
+BAD_SWEEP_AXES = [
+    ("{ start = 0.2, stop = 0.05, num = -3 }", "axes.riser.motion.amplitude.num = -3: Input should be greater than or equal to 1"),
+    ("{ start = 0.0, stop = 0.1, num = 3, log = true }", "log = true needs a positive start and stop, got 0.0 and 0.1"),
+    ("{ start = 0.05, stp = 0.1, num = 3 }", "axes.riser.motion.amplitude: unknown key 'stp'; did you mean 'stop'?"),
+    ("{ start = 0.05, num = 3 }", "axes.riser.motion.amplitude.stop is required"),
+    ("0.05", "axes.riser.motion.amplitude = 0.05: an axis is a list of values or a table { start, stop, num }"),
+]
+
+
+@pytest.mark.parametrize("axis, message", BAD_SWEEP_AXES)
+def test_bad_sweep_axis_exit_2_with_named_field(axis, message, tmp_path):
+    spec = tmp_path / "map.toml"
+    spec.write_text(f'[axes]\n"riser.motion.amplitude" = {axis}\n')
+    res = runner.invoke(app, ["sweep", str(spec), "--out", str(tmp_path / "map.zarr")])
+    assert res.exit_code == 2, res.output
+    assert message in " ".join(res.output.split())  # the console may wrap the line
+    assert "Traceback" not in res.output and not (tmp_path / "map.zarr").exists()
+
+
+def test_descending_range_axis(tmp_path):
+    from orelift import sweep
+
+    spec = tmp_path / "map.toml"
+    spec.write_text('[axes]\n"riser.motion.amplitude" = { start = 0.2, stop = 0.05, num = 4 }\n')
+    assert sweep.load_spec(spec).axis_values()["riser.motion.amplitude"] == pytest.approx([0.2, 0.15, 0.1, 0.05])
+
+
+def test_version():
+    from importlib.metadata import version
+
+    import orelift
+
+    res = runner.invoke(app, ["--version"])
+    assert res.exit_code == 0 and res.output.strip() == f"orelift {orelift.__version__}"
+    assert orelift.__version__ == version("orelift")  # one version: the package's, read by the build

@@ -88,28 +88,49 @@ def test_interrupted_write_leaves_nothing(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
-def test_killed_run_never_leaves_a_truncated_result(tmp_path):
-    """SIGKILL at several moments of `orelift run`: result.nc is either absent or complete."""
-    killed = 0
-    for delay in (0.5, 1.5, 2.2, 2.6, 3.0, 20.0):
-        out = tmp_path / f"k{delay}"
-        proc = subprocess.Popen([sys.executable, "-m", "orelift.cli", "run", "--out", str(out)],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            proc.wait(timeout=delay)
-        except subprocess.TimeoutExpired:
-            proc.send_signal(signal.SIGKILL)
-            proc.wait()
-            killed += 1
-        else:
-            assert proc.returncode == 0 and (out / "result.nc").exists()  # the unkilled run completes
-        target = out / "result.nc"
-        if target.exists():
-            with xr.open_dataset(target, engine="h5netcdf") as ds:
-                assert ds.sizes["time"] > 0 and "config_toml" in ds.attrs
-        leftovers = [f for f in out.glob("*") if not f.name.startswith(".")] if out.exists() else []
-        assert all(f.name in {"result.nc", "summary.json", "time_histories.png"} for f in leftovers)
-    assert killed >= 3  # most runs were interrupted mid-way
+KILLING_RUN = """
+import os, signal, sys
+import orelift.result as result
+stage, moment, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+real, calls = result.write_atomic, []
+
+def write_atomic(path, writer):  # SIGKILL at a moment of the run's own progress
+    calls.append(path)
+    if len(calls) - 1 == stage and moment == "before":
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    def half_written(tmp):
+        writer(tmp)
+        if len(calls) - 1 == stage and moment == "during":
+            with open(tmp, "r+b") as f:
+                f.truncate(os.path.getsize(tmp) // 2)
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    real(path, half_written)
+
+result.write_atomic = write_atomic
+from orelift.cli import main
+sys.argv = ["orelift", "run", "--set", "run.periods=5", "--set", "run.averaging_periods=2", "--out", out]
+main()
+"""
+OUTPUTS = ("result.nc", "summary.json", "time_histories.png")  # in the order orelift run writes them
+
+
+@pytest.mark.parametrize("stage, moment", [(0, "before"), (0, "during"), (1, "during"), (2, "during"), (3, "never")])
+def test_killed_run_never_leaves_a_truncated_result(tmp_path, stage, moment):
+    """SIGKILL before or in the middle of each file `orelift run` writes (the file half written at
+    its temporary name): every output is either absent or complete, never truncated."""
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-c", KILLING_RUN, str(stage), moment, str(out)],
+                          capture_output=True, timeout=300)
+    assert proc.returncode == (0 if moment == "never" else -signal.SIGKILL)
+    visible = sorted(f.name for f in out.glob("*") if not f.name.startswith(".")) if out.exists() else []
+    assert visible == sorted(OUTPUTS[:stage])  # the files finished before the kill, and no other
+    if stage > 0:
+        with xr.open_dataset(out / "result.nc", engine="h5netcdf") as ds:
+            assert ds.sizes["time"] > 0 and "config_toml" in ds.attrs
+    if stage > 1:
+        assert json.loads((out / "summary.json").read_text())["status"] in {"ok", "not_settled"}
 
 
 # --- property-based input validation ---------------------------------------------------------

@@ -1,4 +1,6 @@
-"""Command line: ``orelift run | config show``.
+"""Command line of orelift: ``run`` (one case), ``paper`` (the paper's studies), ``sweep``
+(parameter maps into a Zarr store), ``validate`` (verification and validation checks) and
+``config show`` (the full configuration); ``orelift --version``.
 
 Bad input ends with one clear message on stderr and exit status 2 (``--debug`` shows the
 traceback); a numerical failure is a status in the output, with exit status 1.
@@ -28,6 +30,22 @@ SetOpt = Annotated[list[str], typer.Option("--set", help="override a key: --set 
 DebugOpt = Annotated[bool, typer.Option("--debug", help="show tracebacks")]
 
 
+def _version(value: bool) -> None:
+    if value:
+        from orelift import __version__
+
+        sys.stdout.write(f"orelift {__version__}\n")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="print the version and exit")] = False,
+) -> None:
+    """Options before the command."""
+
+
 def _fail(message: str, debug: bool, code: int = 2):
     if debug:
         raise
@@ -37,7 +55,11 @@ def _fail(message: str, debug: bool, code: int = 2):
 
 
 def _refuse_earlier_results(marker: Path, force: bool, debug: bool) -> None:
-    """Stop (exit 2) when ``marker``, a file an earlier run wrote into --out, exists and --force is not given."""
+    """Stop (exit 2) when --out (``marker``'s folder) is not a folder, or when ``marker``, a file an
+    earlier run wrote into it, exists and --force is not given."""
+    for folder in (marker.parent, *marker.parent.parents):
+        if folder.exists() and not folder.is_dir():
+            _fail(f"--out {marker.parent}: {folder} is an existing file, not a folder; choose a folder", debug)
     if marker.exists() and not force:
         _fail(f"--out {marker.parent}: results of an earlier run are there; choose another folder or pass --force", debug)
 

@@ -15,11 +15,11 @@ import itertools
 import json
 import tomllib
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import xarray as xr
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 
 from orelift import __version__
 from orelift.analysis.metrics import METRIC_NAMES
@@ -31,20 +31,30 @@ EVENT_SUMMARY = ("n_contacts", "max_impact_normal_speed", "mean_impact_normal_sp
 
 
 class Range(BaseModel):
-    """A range axis: ``num`` values from ``start`` to ``stop`` (log-spaced with ``log = true``)."""
+    """A range axis: ``num`` values from ``start`` to ``stop`` (log-spaced with ``log = true``;
+    ``stop < start`` runs the axis downwards)."""
 
     model_config = ConfigDict(extra="forbid")
     start: float = Field(allow_inf_nan=False)
     stop: float = Field(allow_inf_nan=False)
-    num: int = Field(ge=1)
+    num: int = Field(ge=1, description="number of values")
     log: bool = False
 
+    @model_validator(mode="after")
+    def _positive_if_log(self):
+        if self.log and (self.start <= 0 or self.stop <= 0):
+            raise ValueError(f"log = true needs a positive start and stop, got {self.start} and {self.stop}")
+        return self
+
     def values(self) -> list[float]:
-        if self.log:
-            if self.start <= 0 or self.stop <= 0:
-                raise ValueError(f"log range needs positive start and stop, got {self.start}, {self.stop}")
-            return list(np.geomspace(self.start, self.stop, self.num))
-        return list(np.linspace(self.start, self.stop, self.num))
+        space = np.geomspace if self.log else np.linspace
+        return list(space(self.start, self.stop, self.num))
+
+
+# an axis is a TOML array of values or a table {start, stop, num[, log]}: told apart by its form,
+# so that a wrong range is reported as a range, not as "not a list"
+Axis = Annotated[Annotated[list[Any], Tag("list")] | Annotated[Range, Tag("range")],
+                 Discriminator(lambda v: "range" if isinstance(v, dict | Range) else "list")]
 
 
 class SweepSpec(BaseModel):
@@ -53,7 +63,7 @@ class SweepSpec(BaseModel):
     model_config = ConfigDict(extra="forbid")
     combine: Literal["product", "zip"] = "product"
     base: dict[str, Any] = Field(default_factory=dict)
-    axes: dict[str, list[Any] | Range]
+    axes: dict[str, Axis]
     keep: list[Literal["metrics", "events"]] = Field(default_factory=lambda: ["metrics", "events"])
     chunk: int = Field(100, ge=1, description="cases per task and per store chunk")
 
@@ -71,10 +81,18 @@ def load_spec(path: str | Path) -> SweepSpec:
     except ValidationError as exc:
         errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")  # typos first
         first = errors[0]
-        where = ".".join(str(p) for p in first["loc"])
+        *parent, name = [str(p) for p in first["loc"] if p not in ("list", "range")]  # no form tags
+        in_range = first["loc"][2:3] == ("range",)
         if first["type"] == "extra_forbidden":
-            raise ConfigError(f"sweep spec: {unknown_key(where, SweepSpec.model_fields)}") from None
-        raise ConfigError(f"sweep spec {where}: {first['msg']}") from None
+            known = Range.model_fields if in_range else SweepSpec.model_fields
+            raise ConfigError(f"sweep spec {'.'.join(parent) or 'top level'}: {unknown_key(name, known)}") from None
+        where = ".".join([*parent, name])
+        if first["type"] == "missing":
+            raise ConfigError(f"sweep spec {where} is required") from None
+        rule = first["msg"].removeprefix("Value error, ")
+        if first["loc"][2:3] == ("list",):
+            rule = "an axis is a list of values or a table { start, stop, num } (log = true optional)"
+        raise ConfigError(f"sweep spec {where} = {first['input']!r}: {rule}") from None
 
 
 def grid(spec: SweepSpec) -> list[dict]:

@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from orelift._jit import kernel
+from orelift.data import csv_rows, data_file
 
-TABLE = Path(__file__).with_name("clipped_damping.csv")
-_E, _C = np.loadtxt(TABLE, delimiter=",", skiprows=1).T.copy()
+TABLE = "clipped_damping.csv"  # packaged data (orelift/data)
+_E, _C = np.loadtxt(csv_rows(TABLE)[1:], delimiter=",").T.copy()
 
 
 # wet restitution laws (the ``contact.restitution_model`` codes)
@@ -135,11 +136,14 @@ def damping_for(e, clipped):
     return np.interp(e, _E, _C)
 
 
-def build_table(path=TABLE, step=1e-3, lowest=0.02):
-    """Write the clipped-mode table C(e) for e from ``lowest`` to 1 (slow: one root find per row)."""
+def build_table(path=None, step=1e-3, lowest=0.02):
+    """Write the clipped-mode table C(e) for e from ``lowest`` to 1 (slow: one root find per row),
+    keeping the packaged file's header; by default over the packaged file (in a source checkout)."""
+    target = Path(path) if path else Path(str(data_file(TABLE)))
+    header = [line for line in data_file(TABLE).read_text().splitlines() if line.startswith("#")]
     es = np.round(np.arange(lowest, 1.0, step), 6)
-    rows = ["e,C"] + [f"{e:.6f},{root_find_damping(float(e)):.12g}" for e in es] + ["1.000000,0"]
-    Path(path).write_text("\n".join(rows) + "\n")
+    rows = header + ["e,C"] + [f"{e:.6f},{root_find_damping(float(e)):.12g}" for e in es] + ["1.000000,0"]
+    target.write_text("\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

@@ -23,11 +23,10 @@ wall), and differenced the same way. Its exact speed at contact end is reported 
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from orelift.config import load_case
+from orelift.data import data_file
 from orelift.simulate import simulate
 from orelift.validation import Check
 
@@ -45,23 +44,15 @@ MODEL = {
 }
 
 
-DATA = Path("shared") / "data" / "gondret2002_St152_exp_gap.csv"
+DATA = "gondret2002_St152_exp_gap.csv"  # packaged data (orelift/data), source in its header
 
 
-def data_file() -> Path:
-    """The digitised record in the ``shared/data`` folder beside the repository (or inside it),
-    found from the package or the working directory upwards."""
-    for start in (Path(__file__).resolve(), Path.cwd().resolve()):
-        for parent in (start, *start.parents):
-            if (parent / DATA).exists():
-                return parent / DATA
-    raise FileNotFoundError(f"{DATA} not found in any folder above the package or the working directory")
-
-
-def load_data(path: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def load_data() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The digitised record: time [s], gap [m] and the central-difference velocity [m/s]."""
     import pandas as pd
 
-    d = pd.read_csv(path or data_file(), comment="#")
+    with data_file(DATA).open() as f:
+        d = pd.read_csv(f, comment="#")
     return d["t_s"].to_numpy(), d["gap_m"].to_numpy(), d["v_derived_m_s"].to_numpy()
 
 
