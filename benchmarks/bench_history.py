@@ -2,7 +2,7 @@
 
     python benchmarks/bench_history.py [--json]
 
-The unbounded oscillating-flow case of VERIFY.md 1 with fixed steps (error control off) so that
+The unbounded oscillating-flow case of docs/verification.md §1 with fixed steps (error control off) so that
 the step count is exact; the output is sampled 100 times only, so memory is the solver's. The
 history state is a fixed table of exponential modes: memory must not grow with the steps.
 """

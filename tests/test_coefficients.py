@@ -80,13 +80,13 @@ def test_saffman_mei_limits_are_zero_not_nan():
 def test_equivalent_properties_eq22_23():
     e_eq = hz.equivalent_modulus(60e9, 0.26, 200e9, 0.3)
     assert e_eq == pytest.approx(1 / ((1 - 0.26**2) / 60e9 + (1 - 0.09) / 200e9))
-    assert e_eq == pytest.approx(49.8e9, rel=2e-3)  # VERIFY.md: E* ~ 49.8 GPa
+    assert e_eq == pytest.approx(49.8e9, rel=2e-3)  # docs/verification.md §2: E* ~ 49.8 GPa
     g_eq = hz.equivalent_shear_modulus(60e9, 0.26, 200e9, 0.3)
     assert g_eq == pytest.approx(1 / (2 * (2 + 0.26 - 0.26**2) / 60e9 + 2 * (2 + 0.3 - 0.09) / 200e9))
 
 
 def test_hertz_theory_chung_ooi():
-    """VERIFY.md 2, elastic Al sphere: delta_max = 49.7 um, F_max = 11.37 kN, t_c = 732 us."""
+    """docs/verification.md §2, elastic Al sphere: delta_max = 49.7 um, F_max = 11.37 kN, t_c = 732 us."""
     r, v, rho = 0.10, 0.2, 2699.0
     m = rho * 4 / 3 * math.pi * r**3
     e = 70e9 / (1 - 0.3**2)
@@ -98,7 +98,7 @@ def test_hertz_theory_chung_ooi():
 
 @pytest.mark.parametrize("e", [0.2, 0.5, 0.76, 0.95])
 def test_damping_reproduces_restitution(e):
-    """Calibrated clipped dashpot gives e; the closed form, clipped, rebounds higher (VERIFY.md trap)."""
+    """Calibrated clipped dashpot gives e; the closed form, clipped, rebounds higher (docs/model.md §3)."""
     c = rs.damping_from_restitution(e, True)
     assert rs.rebound_ratio(c, True) == pytest.approx(e, abs=1e-8)
     closed = rs.closed_form_damping(e)
@@ -107,7 +107,7 @@ def test_damping_reproduces_restitution(e):
 
 
 def test_closed_form_clipping_trap_values():
-    """VERIFY.md: the closed form with clipping gives 0.2 -> 0.325, 0.5 -> 0.550, 0.8 -> 0.808."""
+    """docs/model.md §3: the closed form with clipping gives 0.2 -> 0.325, 0.5 -> 0.550, 0.8 -> 0.808."""
     for e, clipped in ((0.2, 0.325), (0.5, 0.550), (0.8, 0.808)):
         assert rs.rebound_ratio(rs.closed_form_damping(e), True) == pytest.approx(clipped, abs=2e-3)
 

@@ -193,3 +193,9 @@ def test_version():
     res = runner.invoke(app, ["--version"])
     assert res.exit_code == 0 and res.output.strip() == f"orelift {orelift.__version__}"
     assert orelift.__version__ == version("orelift")  # one version: the package's, read by the build
+
+
+@pytest.mark.parametrize("periods, window", [(40, 20), (21, 20), (20, 20), (19, 9), (5, 2), (1, 1)])
+def test_default_metric_window_is_20_periods_or_half_a_shorter_run(periods, window):
+    assert load_case(None, {"run.periods": periods}).run.averaging_periods == window
+    assert load_case(None, {"run.periods": periods, "run.averaging_periods": 1}).run.averaging_periods == 1

@@ -1,4 +1,4 @@
-"""Contact mechanics on the plane wall (VERIFY.md 2), the wet restitution model and the
+"""Contact mechanics on the plane wall (docs/verification.md §2), the wet restitution model and the
 contact-step guard."""
 
 import json
@@ -21,7 +21,7 @@ from orelift.validation import contact
 def test_elastic_hertz_impacts(name, material, speed, dmax, fmax, tc):
     checks = {c.quantity: c for c in contact.elastic(name, material, speed)}
     assert all(c.passed for c in checks.values())
-    # and the VERIFY.md table values themselves, within their printed precision
+    # and the published table values themselves, within their printed precision
     assert checks["max overlap"].obtained == pytest.approx(dmax, rel=3e-3)
     assert checks["max normal force"].obtained == pytest.approx(fmax, rel=3e-3)
     assert checks["contact time"].obtained == pytest.approx(tc, rel=3e-3)

@@ -78,7 +78,7 @@ def test_settling_and_relaxation_through_simulate():
 def test_dimensional_and_dimensionless_forms_agree_with_history():
     """Two risers with the same beta, lambda, Re_cm = rho U D/mu, Fr = g D/U^2, f D/U, A/D (and
     E/(rho U^2)) give the same normalised trajectory with the history force on: the history
-    coefficient scales as (3/2)(1/lambda) C_H/sqrt(pi Re_cm) (MODEL.md 2), not sqrt(pi/Re_cm)."""
+    coefficient scales as (3/2)(1/lambda) C_H/sqrt(pi Re_cm) (docs/model.md §2.2), not sqrt(pi/Re_cm)."""
     base = {"forces.history": True, "run.periods": 24, "riser.motion.frequency": 1.5}
     k = 2.0  # length scale; velocity scales with sqrt(k) to keep Fr, viscosity with k^1.5 for Re
     scaled = {**base, "riser.diameter": 0.1 * k, "particle.diameter": 0.015 * k,

@@ -1,4 +1,4 @@
-"""Riser motions beyond the paper's harmonic one (MODEL.md 1: the motion is pluggable): the
+"""Riser motions beyond the paper's harmonic one (docs/model.md §1: the motion is pluggable): the
 figure of eight of vortex-induced vibration, x_c at f and the in-line y_c at 2f, and extra
 sinusoids in x and y (multi-frequency excitation)."""
 

@@ -42,8 +42,8 @@ def assert_metrics_close(ra, rb, rel):
 
 
 def test_reference_case_has_no_periodic_collision(runs):
-    """MODEL.md 7 item 2: f D/U = 0.1, A/D = 1.0 shows no collision in the periodic state, and the
-    metrics agree with the independent implementation of VERIFY.md 4 within 2%."""
+    """Statement 2 of docs/paper.md: f D/U = 0.1, A/D = 1.0 shows no collision in the periodic state, and the
+    metrics agree with the independent implementation of docs/verification.md §4 within 2%."""
     r = runs(REFERENCE)
     assert r.status == "ok"
     assert r.metrics["collisions_per_period"] == 0.0

@@ -181,7 +181,7 @@ def paper(
         sys.stdout.write(json.dumps({k: summary[k] for k in ("studies", "statements", "cases")}) + "\n")
         return
     console = Console()
-    table = Table(title="published statements (MODEL.md 7)")
+    table = Table(title="published statements (docs/paper.md)")
     for col in ("#", "check", "evidence"):
         table.add_column(col)
     for s in summary["statements"]:

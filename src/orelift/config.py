@@ -1,7 +1,7 @@
-"""Case configuration: typed, validated, TOML in and out (defaults = MODEL.md section 5).
+"""Case configuration: typed, validated, TOML in and out (defaults: docs/model.md §5).
 
 Every quantity is SI. Dimensionless groups of the paper (f*D/U, A/D, beta, lambda) are derived
-properties of :class:`Case`.
+properties of ``Case``.
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ class Release(_Section):
     slip_history: Literal["impulsive", "steady"] = Field(
         "impulsive",
         description="history force of the initial slip: 'impulsive' (the slip starts at t = 0: the "
-        "w(0)/sqrt(t) term, MODEL.md 2) or 'steady' (the slip was constant before t = 0, e.g. a "
+        "w(0)/sqrt(t) term, docs/model.md §2.2) or 'steady' (the slip was constant before t = 0, e.g. a "
         "particle released at its terminal velocity: no such term)",
     )
 
@@ -201,14 +201,17 @@ class Solver(_Section):
     )
 
 
+AVERAGING_PERIODS = 20  # the paper's metric window, in periods
+
+
 class Run(_Section):
     """Length of the run, output sampling and the metric window."""
 
     periods: Annotated[float, Field(gt=0, allow_inf_nan=False)] = Field(
         40.0, description="simulated time in riser periods [-]"
     )
-    averaging_periods: Annotated[int, Field(ge=1)] = Field(
-        20, description="metrics over this many final periods [-]"
+    averaging_periods: Annotated[int, Field(ge=1)] | None = Field(
+        None, description=f"metrics over this many final periods [-] (default: {AVERAGING_PERIODS}, or half of a shorter run)"
     )
     samples_per_period: Annotated[int, Field(ge=16)] = 500
     duration: Positive | None = Field(
@@ -252,6 +255,9 @@ class Case(_Section):
                 f"riser.motion.amplitude_y = {motion.amplitude_y:g} m needs riser.motion.kind = 'figure_eight' "
                 "(the harmonic motion has y_c = 0)"
             )
+        if self.run.averaging_periods is None:
+            whole = math.floor(self.duration / self.period * (1 + 1e-12))  # 20, or half a shorter run
+            self.run.averaging_periods = AVERAGING_PERIODS if whole >= AVERAGING_PERIODS else max(1, whole // 2)
         if self.forces.history_kernel == "mei_adrian" and self.forces.history_coefficient != "basset":
             raise ValueError(
                 f"forces.history_coefficient = '{self.forces.history_coefficient}' cannot be combined with "
@@ -383,7 +389,7 @@ def _format_error(exc: ValidationError) -> str:
 
 
 def make_case(data: dict[str, Any] | None = None) -> Case:
-    """Validate a nested dict into a :class:`Case`, raising :class:`ConfigError` on bad input."""
+    """Validate a nested dict into a ``Case``, raising ``ConfigError`` on bad input."""
     try:
         return Case.model_validate(data or {})
     except ValidationError as exc:

@@ -1,4 +1,4 @@
-"""Closed-form solutions of the Stokes-limit equation with history force (VERIFY.md section 1).
+"""Closed-form solutions of the Stokes-limit equation with history force (docs/verification.md §1).
 
 Time in units of t_p = 2 rho_p R^2/(9 mu), beta' = rho_f/rho_p, A = 1 + beta'/2, c = 3 sqrt(beta'/2);
 the slip w = v - u obeys A w' + w + (c/sqrt(pi)) d/dt int_0^t w/sqrt(t - tau) dtau = (beta' - 1) u'.

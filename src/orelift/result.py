@@ -58,7 +58,7 @@ def step_warnings(events: pd.DataFrame) -> list[str]:
 
 
 def build_dataset(case, t, states, riser, forces, in_contact, table) -> xr.Dataset:
-    """CF-style Dataset: time series on ``time``, contact events (``table``, :func:`events_table`)
+    """CF-style Dataset: time series on ``time``, contact events (``table``, ``events_table``)
     on ``contact``."""
     comp = ["x", "y", "z"]
     ds = xr.Dataset(
@@ -104,7 +104,7 @@ def build_dataset(case, t, states, riser, forces, in_contact, table) -> xr.Datas
 
 @dataclass
 class Result:
-    """Everything one run produced. ``status`` is a name from :mod:`orelift.core.status`."""
+    """Everything one run produced. ``status`` is a name from ``orelift.core.status``."""
 
     case: Case
     status: str

@@ -1,7 +1,7 @@
 """``simulate(case) -> Result`` for one case and ``simulate_many(cases) -> [Result]`` for a batch.
 
-Both run the same compiled kernel (:func:`orelift.core.integrator.integrate`); a batch runs it in
-parallel over cases (:func:`orelift.core.batch.integrate_batch`). A batch can keep only the
+Both run the same compiled kernel (``orelift.core.integrator.integrate``); a batch runs it in
+parallel over cases (``orelift.core.batch.integrate_batch``). A batch can keep only the
 metrics and contact events (``keep="metrics"``): then only the final averaging window is sampled.
 """
 
@@ -156,7 +156,7 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     """Run one case and return its time series, contact events, metrics and status.
 
     ``backend`` is ``"compiled"`` (the numba core) or ``"scipy"`` (the solve_ivp reference path of
-    :mod:`orelift.core.reference`, for cross-checks and benchmarks). A numerical failure (step
+    ``orelift.core.reference``, for cross-checks and benchmarks). A numerical failure (step
     budget, step-size underflow, NaN, wall penetration) ends the integration early and is reported
     in ``Result.status``; metrics are then not computed.
     """
@@ -177,7 +177,7 @@ def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
     """Run many cases in one parallel compiled call (numba threads over cases).
 
     ``keep="metrics"`` samples only the averaging window and returns results without a Dataset;
-    ``keep="series"`` returns full results as :func:`simulate` does. ``Result.timing["integrate_s"]``
+    ``keep="series"`` returns full results as ``simulate`` does. ``Result.timing["integrate_s"]``
     is the wall time of the whole batch.
     """
     from orelift.core.batch import integrate_batch

@@ -1,4 +1,4 @@
-"""The paper's parametric studies as named presets (MODEL.md section 7) and a results table.
+"""The paper's parametric studies as named presets (docs/paper.md) and a results table.
 
 S1: Table 1, f*D/U x A_m/D (91 cases, beta = 2, lambda = 0.15); S2: density ratio beta;
 S3: diameter ratio lambda. Each is a list of case configurations derived from a base case

@@ -13,7 +13,7 @@ from orelift.core.integrator import integrate
 
 @kernel(parallel=True)
 def integrate_batch(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, codes, n_events, t_final):
-    """Row b of every argument is one call of :func:`~orelift.core.integrator.integrate`."""
+    """Row b of every argument is one call of ``orelift.core.integrator.integrate``."""
     for b in prange(y0.shape[0]):
         code, n_ev, tf = integrate(y0[b], t_end[b], p[b], o[b], t_out[b], samples[b], events[b],
                                    counters[b], hist[b], y_final[b])

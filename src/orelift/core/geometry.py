@@ -1,6 +1,6 @@
-"""Where the wall and the fluid are: the riser (MODEL.md section 1), a plane wall under the
-particle in quiescent fluid (the impact benchmarks and the Gondret experiment, VERIFY.md 2-3), or
-unbounded uniform flow (the exact solutions, VERIFY.md 1)."""
+"""Where the wall and the fluid are: the riser (docs/model.md §1), a plane wall under the
+particle in quiescent fluid (the impact benchmarks and the Gondret experiment, docs/verification.md §2-3), or
+unbounded uniform flow (the exact solutions, docs/verification.md §1)."""
 
 import math
 
@@ -19,7 +19,7 @@ def axis(t, p, o):
 
 @kernel
 def wall(t, y, p, o):
-    """:func:`wall_at` with the riser axis at time t."""
+    """``wall_at`` with the riser axis at time t."""
     xc, yc, vcx, vcy, _, _ = axis(t, p, o)
     return wall_at(y, xc, yc, vcx, vcy, p, o)
 
@@ -47,7 +47,7 @@ def wall_at(y, xc, yc, vcx, vcy, p, o):
 
 @kernel
 def fluid(t, y, p, o):
-    """:func:`fluid_at` with the riser axis at time t."""
+    """``fluid_at`` with the riser axis at time t."""
     xc, yc, vcx, vcy, acx, acy = axis(t, p, o)
     return fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
 
@@ -56,7 +56,7 @@ def fluid(t, y, p, o):
 def fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o):
     """Undisturbed fluid at the particle centre: velocity (ux, uy, uz), the offset (dx, dy) from
     the axis, g = u_z'(r)/r (so grad u_z = g (dx, dy, 0)), the Laplacian of u_z, and the fluid
-    acceleration Du/Dt = (ax, ay, 0) (MODEL.md section 1). Quiescent in the plane-wall domain."""
+    acceleration Du/Dt = (ax, ay, 0) (docs/model.md §1). Quiescent in the plane-wall domain."""
     if o[O_DOMAIN] == DOMAIN_PLANE_WALL:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if o[O_DOMAIN] == DOMAIN_UNBOUNDED:

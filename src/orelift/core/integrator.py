@@ -185,7 +185,7 @@ def hertz_step(p, o, speed):
 @kernel
 def open_record(ev, ts, ys, p, o):
     """Start the contact record ``ev`` at time ts, state ys; with a wet model set the dashpot
-    constant p[P_CN] for this impact's restitution (:func:`~orelift.physics.restitution.wet_restitution`
+    constant p[P_CN] for this impact's restitution (``orelift.physics.restitution.wet_restitution``
     at St = rho_p d v/(9 mu_f)). Returns the contact step t_c/N. Shared by both backends."""
     vn, vt = _normal_tangential(ts, ys, p, o)
     tc, h_contact = hertz_step(p, o, vn)
@@ -224,8 +224,8 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
     the run) into ``y_final``. ``hist`` is the history-force mode table (empty without it).
     Returns (status code, number of events, final time).
 
-    The working arrays are allocated here and held through the run, so that :func:`_run` works
-    on views of them without reference counts (:mod:`orelift.core.borrowed`)."""
+    The working arrays are allocated here and held through the run, so that ``_run`` works
+    on views of them without reference counts (``orelift.core.borrowed``)."""
     n = N_STATE
     return _run(
         y0, t_end, p.copy(), o, t_out, samples, events, counters, hist.copy(), y_final,
@@ -235,7 +235,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
 
 @kernel
 def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work, k, terms, hs):
-    """The body of :func:`integrate`. ``p`` and ``hist`` are its copies: the wet contact model
+    """The body of ``integrate``. ``p`` and ``hist`` are its copies: the wet contact model
     resets the dashpot constant at each impact and the history modes advance with every accepted
     step. ``work`` holds the state, the trial state, the stage state, a dense-output buffer and a
     scratch derivative."""
@@ -268,7 +268,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
     d_cur = overlap(t, y, p, o)
     w0, _ = slip_and_rate(t, y, k[0], p, o)
     if o[O_IMPULSIVE]:
-        hs[HS_W0:HS_W0 + 3] = w0  # impulsive initial-slip term (MODEL.md 2)
+        hs[HS_W0:HS_W0 + 3] = w0  # impulsive initial-slip term (docs/model.md §2.2)
     hs[HS_W:HS_W + 3] = w0
     force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
     counters[C_RHS] += 1

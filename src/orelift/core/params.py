@@ -1,4 +1,4 @@
-"""Packing a :class:`~orelift.config.Case` into the flat arrays the compiled core reads.
+"""Packing a ``orelift.config.Case`` into the flat arrays the compiled core reads.
 
 The kernel takes one float64 vector ``p`` (indices ``P_*``) and one int64 vector ``o`` of option
 codes (indices ``O_*``), so that a batch of cases is a 2-D array and nothing in the loop touches
@@ -30,7 +30,7 @@ GRAVITY = 9.81
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
     P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_ST_CRIT, P_RE_PER_SLIP, P_MA_UNIT,
 ) = range(32)
-P_MOTION = 32  # the axis motion as sinusoids (:func:`motion_block`): base, in-line, extra harmonics
+P_MOTION = 32  # the axis motion as sinusoids (``motion_block``): base, in-line, extra harmonics
 N_PARAMS = P_MOTION + 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 
 # integer options
@@ -173,7 +173,7 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray]:
 
 
 def motion_block(motion) -> np.ndarray:
-    """``riser.motion`` as the sinusoids read by :func:`~orelift.physics.flow.axis_motion`: the base
+    """``riser.motion`` as the sinusoids read by ``orelift.physics.flow.axis_motion``: the base
     x motion (eq. 29), the figure of eight's in-line y motion at 2f, then the extra harmonics."""
     waves = [(motion.amplitude, 0.0, motion.frequency, motion.phase)]
     if motion.kind == "figure_eight":

@@ -2,7 +2,7 @@
 
 Slow and plain on purpose: free flight runs until the contact-start event, the contact runs with
 ``max_step`` = t_c/N (or the paper's fine step) until the contact-end event, and so on. It fills
-the same arrays as :func:`orelift.core.integrator.integrate`, so every later stage is shared.
+the same arrays as ``orelift.core.integrator.integrate``, so every later stage is shared.
 Used by the tests to cross-check the compiled core and by the benchmarks as the baseline.
 """
 

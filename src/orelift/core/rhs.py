@@ -30,13 +30,13 @@ def overlap(t, y, p, o):
 
 @kernel
 def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
-    """Fill ``terms`` (one row per term of :data:`~orelift.core.params.TERMS`, in N) and the state
+    """Fill ``terms`` (one row per term of ``orelift.core.params.TERMS``, in N) and the state
     derivative ``dydt``.
 
     The added-mass term's dv/dt is moved to the left (effective mass (rho_p + rho_f/2) V, eq. 2);
     its reported value is the full F_AM = -(rho_f V/2)(dv/dt - Du/Dt) at the resulting dv/dt.
     The contact force acts only while ``in_contact`` and the overlap is positive. ``hist``/``hs``
-    are the history-force mode table and committed state (:mod:`orelift.physics.history`).
+    are the history-force mode table and committed state (``orelift.physics.history``).
     """
     rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
     vol = math.pi / 6.0 * dp * dp * dp
@@ -46,7 +46,7 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
     ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
     r = math.hypot(dx, dy)
 
-    # slip w = u - v and the fluid derivatives (MODEL.md section 1)
+    # slip w = u - v and the fluid derivatives (docs/model.md §1)
     wx = ux - y[3]
     wy = uy - y[4]
     wz = uz - y[5]
@@ -116,8 +116,8 @@ def force_terms(t, y, p, o, in_contact, terms, dydt, hist, hs):
 @kernel
 def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
     """F_H = C_H (d^2/4) sqrt(pi rho_f mu_f) [I(t) + w(0) k(t)] into ``out`` (eq. 1 with the
-    initial-slip term of MODEL.md 2; C_H = 6 or the Michaelides-Roig correlation (11); the kernel
-    k Basset's or Mei & Adrian's, :mod:`orelift.physics.history`)."""
+    initial-slip term of docs/model.md §2.2; C_H = 6 or the Michaelides-Roig correlation (11); the kernel
+    k Basset's or Mei & Adrian's, ``orelift.physics.history``)."""
     dp = p[P_DP]
     ch = 6.0
     if o[O_CH_LAW] == CH_MICHAELIDES_ROIG:
@@ -138,7 +138,7 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
 
 @kernel
 def slip_and_rate(t, y, dydt, p, o):
-    """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (MODEL.md 1)."""
+    """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (docs/model.md §1)."""
     ux, uy, uz, dx, dy, g, _, acx, acy = fluid(t, y, p, o)
     w = np.empty(3)
     rate = np.empty(3)

@@ -1,5 +1,5 @@
 """Data files shipped inside the package, each opening with ``#`` lines that name its source, how it
-was obtained and its units; read through :mod:`importlib.resources`, so they are found wherever the
+was obtained and its units; read through ``importlib.resources``, so they are found wherever the
 package is installed."""
 
 from importlib.resources import files

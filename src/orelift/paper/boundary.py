@@ -21,7 +21,7 @@ def bracket(s1: pd.DataFrame) -> dict[float, tuple[float, float]]:
 
 
 def locate(s1: pd.DataFrame, base: Case | None = None, tol: float = 0.01) -> pd.DataFrame:
-    """Bisect every bracket of :func:`bracket` until it is narrower than ``tol`` (in A_m/D); all
+    """Bisect every bracket of ``bracket`` until it is narrower than ``tol`` (in A_m/D); all
     frequencies advance together, one parallel batch per round. Returns f_star, a_lo, a_hi, a_star
     (the midpoint) per frequency."""
     from orelift.simulate import simulate_many

@@ -1,6 +1,6 @@
 """The paper's figures 6-21 from study tables and time series, one function per figure.
 
-Each function takes DataFrames (from :func:`orelift.studies.run`) and, for time histories, a dict
+Each function takes DataFrames (from ``orelift.studies.run``) and, for time histories, a dict
 ``series[(study, param value, A/D)] -> Result``; it returns a matplotlib Figure.
 """
 

@@ -1,4 +1,4 @@
-"""Automatic checks of the seven published statements (MODEL.md section 7) over the study tables.
+"""Automatic checks of the seven published statements (docs/paper.md) over the study tables.
 
 Each statement is split into named sub-claims; each sub-claim is evaluated on the numbers and
 reported with them. A statement passes when all its sub-claims do. Where the model contradicts a
@@ -157,7 +157,7 @@ def check(s1: pd.DataFrame | None, s2: pd.DataFrame | None = None, s3: pd.DataFr
         dev = float((coll["xr_am_over_D"] - (1 - coll["lam"])).abs().max()) if len(coll) else float("nan")
         add(1, "= 1 - lambda with collisions", (dev < 2e-3, f"max |x_r,Am/D - (1 - lambda)| = {dev:.2e} over {len(coll)} cases"))
 
-        f05 = s1[np.isclose(s1["f_star"], 0.05)]["a_star"]
+        f05 = s1[np.isclose(s1["f_star"], 0.05)]["a_star"].round(9)  # A/D from A/D*D/D: 1.5000000000000002
         add(2, "none at f*=0.05, A/D<=1.5", _counts(s1, [(0.05, a) for a in f05 if a <= 1.5], 0.0))
         add(2, "two per period at f*=0.05, A/D=2-4", _counts(s1, [(0.05, a) for a in f05 if a >= 2.0], 2.0))
         add(2, "none at A/D=1, f*<=0.1", _counts(s1, [(f, 1.0) for f in (0.05, 0.06, 0.07, 0.075, 0.1)], 0.0))

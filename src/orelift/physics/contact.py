@@ -1,8 +1,8 @@
 """Hertzian spring-dashpot wall contact with Mindlin tangential spring and Coulomb limit.
 
-Paper eqs (12)-(25) with the decisions of MODEL.md section 3: damping from the restitution
+Paper eqs (12)-(25) with the decisions of docs/model.md §3: damping from the restitution
 coefficient (closed form when attraction is kept, calibrated when the normal force is clipped at
-zero; :mod:`orelift.physics.restitution`), and a tangential displacement accumulated over the contact as part of the ODE state.
+zero; ``orelift.physics.restitution``), and a tangential displacement accumulated over the contact as part of the ODE state.
 """
 
 import math
@@ -48,7 +48,7 @@ def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, ma
     displacement; kt0 = 8 G_eq sqrt(R_eq) so that k_t = kt0 sqrt(delta) (18).
     The displacement grows with the relative tangential velocity while sticking; while sliding it
     loses its growth along the (tangent-plane) spring, so that the spring holds the Coulomb limit
-    (the accumulated-displacement decision of MODEL.md 3, written as an ODE so that the compiled
+    (the accumulated-displacement decision of docs/model.md §3, written as an ODE so that the compiled
     core and the SciPy reference integrate the same equations).
     Returns (Fx, Fy, Fz, dxi_x, dxi_y, dxi_z); F_n >= 0 when clipped.
     """

@@ -38,7 +38,7 @@ def drag_factor_walls(code, re, k, kf1, kf2):
     """f = C_D Re_p / 24 for law ``code`` at particle Reynolds number ``re``, given the wall
     factors K (4), K_F1 (5), K_F2 (6) (precomputed: they depend on d/D only).
 
-    DRAG_PAPER, eq. (3) with the gap decision of MODEL.md 2.1: 24K/Re for Re <= 1,
+    DRAG_PAPER, eq. (3) with the gap decision of docs/model.md §2.1: 24K/Re for Re <= 1,
     (24/Re)(Re^(2/3)/6 + K) for 1 < Re < 100, 0.42 K_F1 for 100 <= Re <= 1e5, 0.42 K_F2 above.
     DRAG_CLIFT_GAUVIN: Clift & Gauvin (1971) standard curve, smooth at all Re, times K_F1.
     DRAG_STOKES: unbounded Stokes drag, f = 1.
@@ -58,7 +58,7 @@ def drag_factor_walls(code, re, k, kf1, kf2):
 
 @kernel
 def drag_factor(code, re, lam):
-    """:func:`drag_factor_walls` with the wall factors of d/D = ``lam``."""
+    """``drag_factor_walls`` with the wall factors of d/D = ``lam``."""
     return drag_factor_walls(code, re, haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam))
 
 

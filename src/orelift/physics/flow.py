@@ -1,4 +1,4 @@
-"""Riser motion and the fluid velocity field (29), with its exact derivatives (MODEL.md section 1).
+"""Riser motion and the fluid velocity field (29), with its exact derivatives (docs/model.md §1).
 
 The fluid translates rigidly with the riser axis P_c(t) and carries an axial profile u_z(r) that is
 steady in the riser frame. Everything a force needs follows from u_z(r), u_z'(r)/r and the
@@ -43,7 +43,7 @@ def axis_motion(block, start, t):
 def _smoothed_radius(r, eps):
     """rho(r): r for r >= eps, else the even C2 polynomial 3eps/8 + 3r^2/(4eps) - r^4/(8eps^3).
 
-    Returns rho, rho'/r and rho''; rho'/r stays finite on the axis (MODEL.md section 1 decision).
+    Returns rho, rho'/r and rho''; rho'/r stays finite on the axis (the axis smoothing of docs/model.md §1).
     """
     if r >= eps:
         return r, 1.0 / r, 0.0

@@ -2,7 +2,7 @@
 finite-Reynolds-number kernel of Mei & Adrian (1992).
 
 F_H(t) = C_H (d^2/4) sqrt(pi rho_f mu_f) [ I(t) + w(0) k(t) ],  I(t) = int_0^t k(t - tau) w'(tau) dtau,
-w = u - v the slip (MODEL.md 2: the impulsive initial-slip term is included). Basset: k(s) = 1/sqrt(s).
+w = u - v the slip (docs/model.md §2.2: the impulsive initial-slip term is included). Basset: k(s) = 1/sqrt(s).
 Mei & Adrian (with C_H = 6, i.e. 3 pi mu d times their kernel K):
 k(s) = (s^(1/4) + beta s)^(-2), beta = (nu/d^2)^(3/4) sqrt(pi) (4 pi)^(-1/4) (Re/f_H)^(3/2),
 f_H = 0.75 + 0.105 Re, Re = |w(tau)| d/nu at the time tau of each slip change: 1/sqrt(s) until
@@ -24,11 +24,11 @@ Production method. The integral is split at the last accepted time t_n:
   points (beta of the Hermite slip there);
 - the current step, int_{t_n}^t, uses the exact kernel on the quadratic through w_n, w'_n and the
   stage value w(t): 2 w'_n sqrt(H) + (8/3)(w(t) - w_n - w'_n H)/sqrt(H), H = t - t_n, for Basset;
-  for Mei & Adrian each term times its integral of (1 + beta s^(3/4))^-2 (:func:`local_step_factors`).
+  for Mei & Adrian each term times its integral of (1 + beta s^(3/4))^-2 (``local_step_factors``).
 Committing happens only on accepted steps. Local error O(h^{5/2}) in I, so the solution converges
 with order >= 2.
 
-Reference. :func:`daitche_weights` gives exact quadrature weights for the 1/sqrt kernel on uniform
+Reference. ``daitche_weights`` gives exact quadrature weights for the 1/sqrt kernel on uniform
 steps with piecewise-polynomial interpolation of degree 1-3 (Daitche 2013), the accuracy reference.
 """
 
@@ -150,7 +150,7 @@ def mode_filter(table, j, beta43):
 @kernel
 def kernel_sum(table, s, beta=0.0):
     """sum_j a_j phi_j exp(-r_j s): the approximation of 1/sqrt(s), or of the Mei-Adrian kernel
-    with phi_j = :func:`mode_filter` for beta > 0."""
+    with phi_j = ``mode_filter`` for beta > 0."""
     beta43 = beta ** (4.0 / 3.0)
     acc = 0.0
     for j in range(table.shape[0]):
@@ -200,7 +200,7 @@ def _moments(lam):
 @kernel
 def history_integral(table, hs, t, wx, wy, wz, beta=0.0):
     """I(t) (3 components) for the slip (wx, wy, wz) at time t >= t_n: decayed committed modes
-    plus the local part (exact for Basset; for Mei-Adrian with :func:`local_step_factors` at the
+    plus the local part (exact for Basset; for Mei-Adrian with ``local_step_factors`` at the
     current slip's ``beta``)."""
     big_h = t - hs[HS_T]
     ix = iy = iz = 0.0
@@ -240,7 +240,7 @@ def _hermite_beta43(hs, w_new, g_new, h, theta, re_per_slip, unit):
 def commit(table, hs, t_new, w_new, g_new, re_per_slip=0.0, unit=0.0):
     """Advance the modes over the accepted step [t_n, t_new] with the cubic Hermite slip through
     (w_n, g_n) and (w_new, g_new), and make t_new the committed time. With ``unit`` > 0 (Mei &
-    Adrian, :func:`mei_adrian_beta`) the step enters with the mean of the weights at the slip's
+    Adrian, ``mei_adrian_beta``) the step enters with the mean of the weights at the slip's
     beta at the two Gauss points of the step (on the Hermite slip)."""
     h = t_new - hs[HS_T]
     if h <= 0.0:
@@ -276,7 +276,7 @@ def commit(table, hs, t_new, w_new, g_new, re_per_slip=0.0, unit=0.0):
 @kernel
 def michaelides_roig(re_p, slip, slip_rate, d):
     """C_H = 6.00 - 3.16 [1 - exp(-0.14 Re_p St^0.82)]^2.5 (eq. 11), St = |w|^2/(d |dw/dt|) the
-    acceleration number (MODEL.md 2.1); C_H = 6 when the slip does not change (St -> infinity is
+    acceleration number (docs/model.md §2.2); C_H = 6 when the slip does not change (St -> infinity is
     the quasi-steady limit 2.84 only for Re_p > 0)."""
     if slip_rate <= 0.0:
         return 6.0 - 3.16 if re_p > 0.0 else 6.0

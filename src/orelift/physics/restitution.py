@@ -1,9 +1,9 @@
-"""Dashpot constant from the restitution coefficient (MODEL.md section 3, VERIFY.md section 2), and the
-wet restitution laws of immersed impacts (VERIFY.md section 3).
+"""Dashpot constant from the restitution coefficient (docs/model.md §3, docs/verification.md §2), and the
+wet restitution laws of immersed impacts (docs/model.md §3, docs/verification.md §3).
 
 With attraction kept, C = sqrt(5)|ln e|/sqrt(ln^2 e + pi^2) gives e exactly. With the normal force
 clipped at zero (the default) the same C rebounds too fast (0.2 -> 0.325), so C comes from a
-calibrated table (``clipped_damping.csv``, made by :func:`build_table` with root finding on the
+calibrated table (``clipped_damping.csv``, made by ``build_table`` with root finding on the
 dimensionless impact, linear interpolation accurate to ~1e-6 in e) and from root finding outside it.
 """
 
@@ -28,7 +28,7 @@ WET_DRY, WET_LEGENDRE, WET_LUBRICATION = 0, 1, 2
 def wet_restitution(law, e_dry, st, st_crit):
     """Restitution of an immersed impact at Stokes number St = rho_p d v/(9 mu_f):
     Legendre et al. (2005), e = e_dry exp(-35/St) (a fit to measured rebounds); or the lubrication
-    film, e = e_dry max(1 - St_c/St, 0) with St_c from :func:`lubrication_critical_stokes`."""
+    film, e = e_dry max(1 - St_c/St, 0) with St_c from ``lubrication_critical_stokes``."""
     if law == WET_LEGENDRE:
         return e_dry * math.exp(-35.0 / st)
     if law == WET_LUBRICATION:
@@ -98,7 +98,7 @@ def rebound_ratio(damping, clipped):
 
 
 def root_find_damping(e):
-    """C that makes the clipped dashpot rebound with ``e``, root-found on :func:`rebound_ratio`."""
+    """C that makes the clipped dashpot rebound with ``e``, root-found on ``rebound_ratio``."""
     lo = closed_form_damping(e)  # clipping raises the rebound, so the answer lies above this
     hi = 1.5 * lo
     while rebound_ratio(hi, True) > e:

@@ -1,6 +1,6 @@
 """``orelift validate``: checks against exact solutions, contact mechanics and experiments.
 
-Each group is a function returning :class:`Check` rows (and figures); the registry maps group
+Each group is a function returning ``Check`` rows (and figures); the registry maps group
 names to them so that ``--only`` can pick a subset.
 """
 

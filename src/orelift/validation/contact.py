@@ -1,4 +1,4 @@
-"""Contact-mechanics benchmarks (VERIFY.md section 2, after Chung & Ooi 2011) through the normal
+"""Contact-mechanics benchmarks (docs/verification.md §2, after Chung & Ooi 2011) through the normal
 ``simulate`` path: a sphere hitting the plane wall in vacuum, and the riser collision case."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Exact-solution checks (VERIFY.md section 1, the paper's Fig. 4 case) through ``simulate`` in the
+"""Exact-solution checks (docs/verification.md §1, the paper's Fig. 4 case) through ``simulate`` in the
 unbounded domain, plus the history quadrature alone and the convergence tables."""
 
 from __future__ import annotations

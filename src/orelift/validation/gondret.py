@@ -1,5 +1,5 @@
 """Gondret, Lance & Petit (2002), St = 152: a steel sphere bouncing on glass in silicone oil RV10
-(VERIFY.md section 3, the paper's Fig. 5), through ``simulate`` in the plane-wall domain.
+(docs/verification.md §3, the paper's Fig. 5), through ``simulate`` in the plane-wall domain.
 
 Modelling choices, the same for every bounce and stated in the output:
 - steel d = 3 mm, rho_p = 7800, E = 200 GPa, nu = 0.30; glass wall E = 63 GPa, nu = 0.22;
@@ -12,7 +12,7 @@ Modelling choices, the same for every bounce and stated in the output:
 - dry restitution 0.97 (steel on glass) reduced at each impact by the lubrication film,
   e_wet = 0.97 (1 - St_c/St), St = rho_p d v_impact/(9 mu_f), St_c = 19.75 from the film between
   h = d/2 and a roughness h_r = 50 nm (a polished bearing ball, ISO 3290 grade 25: Ra <= 0.05 um;
-  :func:`orelift.physics.restitution.lubrication_critical_stokes`).
+  ``orelift.physics.restitution.lubrication_critical_stokes``).
 The data-derived rebound velocity of a bounce is the largest of the record's central-difference
 velocities in the six samples (12 ms) after the impact, as the data file derives them (2 ms
 sampling: they lag the true rebound). The simulation is compared like with like: its gap is read
@@ -63,7 +63,7 @@ def line_impact(t: np.ndarray, gap: np.ndarray, lo: int) -> float:
 
 
 def impacts(t: np.ndarray, gap: np.ndarray, n: int = 3) -> list[tuple[int, float]]:
-    """Per impact of a sampled gap record: (index of the lowest sample, :func:`line_impact`), for
+    """Per impact of a sampled gap record: (index of the lowest sample, ``line_impact``), for
     the lowest samples reached by a falling approach."""
     lows = [i for i in range(2, len(gap) - 1)
             if gap[i] < gap[i - 1] and gap[i] <= gap[i + 1] and gap[i - 1] < gap[i - 2]]
@@ -72,7 +72,7 @@ def impacts(t: np.ndarray, gap: np.ndarray, n: int = 3) -> list[tuple[int, float
 
 def read_like_the_data(t_d, t_impact, lo, t_s, gap_s, t_sim_impact, rounds=6):
     """The simulated gap (t_s, gap_s) read at the data's times t_d shifted so that its impact,
-    estimated by :func:`line_impact` from the same samples, falls at the data's estimate t_impact
+    estimated by ``line_impact`` from the same samples, falls at the data's estimate t_impact
     (starting from its exact impact time t_sim_impact). Returns (times read, gaps)."""
     shift = t_sim_impact - t_impact
     for _ in range(rounds):
@@ -131,7 +131,7 @@ def run():
         rows.append(row)
     checks.append(Check("gondret_St152", "bounce 1", "apex height [m]", exp_apex[0][1],
                         sim_apex[0][1] if sim_apex else float("nan"), 0.10, "rel", "m"))
-    for prev, row in zip([None, *rows], rows):  # successive rebound ratios (VERIFY.md 3)
+    for prev, row in zip([None, *rows], rows):  # successive rebound ratios (docs/verification.md §3)
         for col, key in (("rebound_ratio_exp", "rebound_v_exp"), ("rebound_ratio_sim", "rebound_v_sim")):
             row[col] = row.get(key, float("nan")) / prev.get(key, float("nan")) if prev else float("nan")
     return checks, {"t_exp": t_d, "gap_exp": gap_d, "v_exp": v_d, "result": r, "t0": t_d[0], "table": rows,

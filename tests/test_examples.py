@@ -1,0 +1,49 @@
+"""Every script in examples/ runs (at reduced sizes) and gives what it says."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).parents[1] / "examples"
+
+
+def example(name):
+    spec = importlib.util.spec_from_file_location(f"example_{name}", EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_example_is_tested():
+    tested = {"reference_case", "figure_eight", "regime_map", "gondret_validation"}
+    assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
+
+
+def test_reference_case(tmp_path):
+    metrics = example("reference_case").main(tmp_path, periods=8, averaging_periods=4)
+    assert (tmp_path / "reference_case.png").stat().st_size > 10_000
+    assert metrics["collisions_per_period"] == 0 and 0.2 < metrics["vpz_ave_over_U"] < 0.35
+
+
+def test_figure_eight(tmp_path):
+    metrics = example("figure_eight").main(tmp_path, periods=8, averaging_periods=4, amplitude_y=0.05)
+    assert (tmp_path / "figure_eight.png").stat().st_size > 10_000
+    # the in-line motion doubles the wall collisions per period at f D/U = 0.15, A/D = 1
+    assert metrics["harmonic"]["collisions_per_period"] == 2
+    assert metrics["figure of eight"]["collisions_per_period"] == 4
+
+
+def test_regime_map(tmp_path):
+    ds = example("regime_map").main(tmp_path, n=2, periods=6, averaging_periods=3)
+    assert ds.sizes["case"] == 4 and bool(ds["done"].all())
+    assert (tmp_path / "regime_map.png").exists() and (tmp_path / "regime_map.zarr").is_dir()
+    corner = ds.set_index(case=["f_star", "a_star"])["collisions_per_period"]
+    assert float(corner.sel(f_star=0.2, a_star=2.0)) > 0  # the fast, wide corner reaches the wall
+    assert float(corner.sel(f_star=0.05, a_star=0.25)) == 0  # the slow, narrow one does not
+
+
+def test_gondret_validation(tmp_path):
+    checks = example("gondret_validation").main(tmp_path)
+    assert len(checks) == 4 and all(c.passed for c in checks)
+    assert (tmp_path / "gondret.png").exists()
