@@ -42,3 +42,17 @@ def test_packaged_data_names_its_source(name, columns):
 def test_missing_data_file_is_a_clear_error():
     with pytest.raises(FileNotFoundError, match="'nothing.csv' is not installed with the package"):
         data_file("nothing.csv")
+
+
+def test_validate_without_its_data_says_so(tmp_path, monkeypatch):
+    """A data file missing from a broken installation: one message and exit 1, no traceback."""
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+    from orelift.validation import gondret
+
+    monkeypatch.setattr(gondret, "DATA", "missing_record.csv")
+    res = CliRunner().invoke(app, ["validate", "--only", "gondret", "--out", str(tmp_path / "v")])
+    assert res.exit_code == 1
+    assert "'missing_record.csv' is not installed with the package; reinstall orelift" in res.output
+    assert "Traceback" not in res.output

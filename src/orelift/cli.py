@@ -244,6 +244,8 @@ def validate(
         checks, tables = run_checks(only, out)
     except ConfigError as exc:
         _fail(str(exc), debug)
+    except FileNotFoundError as exc:  # a broken installation, not bad input
+        _fail(f"{exc}; reinstall orelift", debug, code=1)
     if json_out:
         keys = ("name", "case", "quantity", "expected", "obtained", "error", "tolerance", "passed")
         sys.stdout.write(json.dumps([{k: c.to_dict()[k] for k in keys} for c in checks]) + "\n")
