@@ -14,6 +14,7 @@ import pandas as pd
 import xarray as xr
 
 from orelift import __version__
+from orelift.analysis.regime import Regime
 from orelift.config import Case, to_toml
 from orelift.core import integrator as ig
 from orelift.core.params import TERMS
@@ -117,6 +118,8 @@ class Result:
     timing: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     failure: dict | None = None  # where a numerical failure stopped the run
+    section: np.ndarray | None = None  # Poincaré section: rows (t, x - x_c, y - y_c, z, v_x - u_cx, v_y - u_cy, v_z)
+    regime: Regime | None = None  # the settled motion over the window (riser runs that finished)
 
     @property
     def ok(self) -> bool:

@@ -14,10 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from orelift.analysis.metrics import Series, compute_metrics, transient_periods
+from orelift.analysis.regime import Regime, classify
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.integrator import (
-    E_DASHPOT, E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
+    E_DASHPOT, E_T_END, E_T_HERTZ, E_T_START, E_VN_IN, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS,
+    integrate,
 )
 from orelift.core.params import N_SAMPLE, N_STATE, history_table, initial_state, pack, riser_motion
 from orelift.core.rhs import force_history, overlap
@@ -36,15 +38,28 @@ def backend_function(name: str):
     raise ValueError(f"backend = {name!r}: must be 'compiled' or 'scipy'")
 
 
-def output_times(case: Case, window_only: bool = False) -> np.ndarray:
-    """Uniform output grid, samples_per_period per riser period, both ends included; only the final
-    averaging window (and one period before it, for the phase search) when ``window_only``."""
+def section_times(case: Case) -> np.ndarray:
+    """The Poincaré section of the run: every time of riser phase 0, 2 pi f t + phi_0 = 2 pi k."""
+    first = (-case.riser.motion.phase / (2 * math.pi)) % 1.0 * case.period
+    return np.arange(first, case.duration * (1 + 1e-12), case.period)
+
+
+def output_times(case: Case, window_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Uniform output grid, samples_per_period per riser period, both ends included (only the final
+    averaging window and one period before it, for the phase search, when ``window_only``), with
+    the section times merged in (a grid time within 1e-9 of a step stands for one); and the
+    indices of the section times in it."""
     t_end = case.duration
     step = case.run.output_step or case.period / case.run.samples_per_period
     t = np.linspace(0.0, t_end, int(round(t_end / step)) + 1)
     if window_only:
-        return t[t >= t_end - (case.run.averaging_periods + 1) * case.period * (1 + 1e-12)]
-    return t
+        t = t[t >= t_end - (case.run.averaging_periods + 1) * case.period * (1 + 1e-12)]
+    sec = section_times(case) if case.domain == "riser" else np.empty(0)
+    i = np.clip(np.searchsorted(t, sec), 1, len(t) - 1)
+    nearest = t[np.where(np.abs(t[i - 1] - sec) < np.abs(t[i] - sec), i - 1, i)]
+    sec = np.where(np.abs(nearest - sec) <= 1e-9 * step, nearest, sec)  # snapped to the grid
+    t = np.union1d(t, sec)
+    return t, np.searchsorted(t, sec)
 
 
 def event_capacity(case: Case) -> int:
@@ -60,14 +75,15 @@ class Prepared:
     o: np.ndarray
     y0: np.ndarray
     t_out: np.ndarray
+    section: np.ndarray  # indices of the Poincaré section times in t_out
     t_end: float
     hist: np.ndarray
 
 
 def prepare(case: Case, window_only: bool = False) -> Prepared:
     p, o = pack(case)
-    return Prepared(case, p, o, initial_state(case), output_times(case, window_only), case.duration,
-                    history_table(case))
+    t_out, section = output_times(case, window_only)
+    return Prepared(case, p, o, initial_state(case), t_out, section, case.duration, history_table(case))
 
 
 def merge_contact_states(t, samples, events):
@@ -112,7 +128,8 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
     mot = case.riser.motion
     riser = np.column_stack(riser_motion(case, t))  # x_c, y_c, u_cx, u_cy, a_cx, a_cy
 
-    metrics, drift, transient = None, math.nan, None
+    metrics, drift, transient, regime = None, math.nan, None, None
+    section = section_points(prep, samples, done)
     name = status.NAMES[int(code)]
     if code == status.OK and case.domain == "riser":  # the metrics (30)-(34) are the riser's
         series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 2],
@@ -126,6 +143,7 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
                                           case.riser.diameter, case.run.settle_tolerance)
         if drift > case.run.settle_tolerance:
             name = status.NAMES[status.NOT_SETTLED]
+        regime = window_regime(case, section, events)
 
     timing = {
         "backend": backend,
@@ -149,7 +167,32 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
                    "wall_overlap_m": float(overlap(t_final, y_final, prep.p, prep.o))}
     return Result(case=case, status=name, t_final=float(t_final), dataset=ds, events=table,
                   metrics=metrics, settle_drift=float(drift), transient_periods=transient,
-                  timing=timing, warnings=step_warnings(table), failure=failure)
+                  timing=timing, warnings=step_warnings(table), failure=failure, section=section, regime=regime)
+
+
+def section_points(prep: Prepared, samples: np.ndarray, done: np.ndarray) -> np.ndarray:
+    """The Poincaré section reached: rows (t, x - x_c, y - y_c, z, v_x - u_cx, v_y - u_cy, v_z)."""
+    idx = prep.section[done[prep.section]] if len(prep.section) else prep.section
+    t = prep.t_out[idx]
+    xc, yc, ucx, ucy, _, _ = riser_motion(prep.case, t)
+    y = samples[idx]
+    return np.column_stack([t, y[:, 0] - xc, y[:, 1] - yc, y[:, 2], y[:, 3] - ucx, y[:, 4] - ucy, y[:, 5]])
+
+
+def window_regime(case: Case, section: np.ndarray, events: np.ndarray, lyapunov: float = math.nan) -> Regime:
+    """``orelift.analysis.regime.classify`` over the averaging window: the section points in it
+    (over D and U, without the height) and its wall contacts."""
+    t0 = case.duration - case.run.averaging_periods * case.period * (1 + 1e-12)
+    D, U = case.riser.diameter, case.riser.axial_velocity
+    pts = section[section[:, 0] >= t0]
+    pts = np.column_stack([pts[:, 1] / D, pts[:, 2] / D, pts[:, 4] / U, pts[:, 5] / U, pts[:, 6] / U])
+    ev = events[events[:, E_T_START] >= t0]
+    xc = riser_motion(case, ev[:, E_T_START])[0]
+    mot = case.riser.motion
+    contacts = {"phase": np.mod(mot.frequency * ev[:, E_T_START] + mot.phase / (2 * math.pi), 1.0),
+                "side": ev[:, E_Y_START] - xc, "speed": ev[:, E_VN_IN], "duration": ev[:, E_T_END] - ev[:, E_T_START],
+                "hertz_time": ev[:, E_T_HERTZ], "window_s": case.duration - t0}
+    return classify(pts, contacts, case.run.averaging_periods, lyapunov)
 
 
 def simulate(case: Case, backend: str = "compiled") -> Result:

@@ -28,6 +28,7 @@ from orelift.config import Case, ConfigError, apply_overrides, make_case, to_tom
 GROUPS = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam"}
 EVENT_SUMMARY = ("n_contacts", "max_impact_normal_speed", "mean_impact_normal_speed", "max_overlap",
                  "mean_contact_duration")
+REGIME_NUMBERS = ("recurrence_error", "lyapunov_per_period", "contact_fraction")  # with regime, period, walls, symmetric
 
 
 class Range(BaseModel):
@@ -66,6 +67,8 @@ class SweepSpec(BaseModel):
     axes: dict[str, Axis]
     keep: list[Literal["metrics", "events"]] = Field(default_factory=lambda: ["metrics", "events"])
     chunk: int = Field(100, ge=1, description="cases per task and per store chunk")
+    lyapunov: bool = Field(False, description="run a twin trajectory for the motions that do not repeat, "
+                                              "to tell chaotic from quasi-periodic (orelift atlas sets it)")
 
     def axis_values(self) -> dict[str, list]:
         return {k: (v.values() if isinstance(v, Range) else list(v)) for k, v in self.axes.items()}
@@ -138,6 +141,7 @@ def run_chunk(spec_json: str, start: int, stop: int) -> dict:
     """Worker task: run cases [start, stop) of the spec; returns plain arrays."""
     import numba
 
+    from orelift.atlas import lyapunov_regimes, regime_fields
     from orelift.simulate import simulate_many
 
     numba.set_num_threads(1)  # one process per core
@@ -145,6 +149,9 @@ def run_chunk(spec_json: str, start: int, stop: int) -> dict:
     rows = grid(spec)[start:stop]
     results = simulate_many([build_case(spec, r) for r in rows], keep="metrics")
     out = {"start": start, "stop": stop, "status": [r.status for r in results]}
+    regimes = [regime_fields(g) for g in (lyapunov_regimes(results) if spec.lyapunov else [r.regime for r in results])]
+    for key in ("regime", "period", "walls", "symmetric", *REGIME_NUMBERS):
+        out[key] = [g[key] for g in regimes]
     for m in METRIC_NAMES:
         out[m] = [np.nan if r.metrics is None else float(r.metrics[m]) for r in results]
     out["settle_drift"] = [r.settle_drift for r in results]
@@ -172,8 +179,14 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
         data[key] = ("case", vals)
     for m in (*METRIC_NAMES, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
         data[m] = ("case", np.full(n, np.nan))
+    for m in REGIME_NUMBERS:
+        data[m] = ("case", np.full(n, np.nan))
     data["steps"] = ("case", np.zeros(n, dtype=np.int64))
+    data["period"] = ("case", np.full(n, -1, dtype=np.int64))
+    data["symmetric"] = ("case", np.zeros(n, dtype=bool))
     data["status"] = ("case", np.array(["pending"] * n, dtype=object))  # variable-length strings
+    data["regime"] = ("case", np.array(["pending"] * n, dtype=object))
+    data["walls"] = ("case", np.array(["pending"] * n, dtype=object))
     data["done"] = ("case", np.zeros(n, dtype=bool))
     ids = np.array([case_id(r) for r in rows], dtype=object)
     ds = xr.Dataset(data, coords={"case": np.arange(n), "case_id": ("case", ids)})
@@ -185,9 +198,11 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
 def _write(store: Path, result: dict, keep_events: bool):
     a, b = result["start"], result["stop"]
     region = {"case": slice(a, b)}
-    names = [*METRIC_NAMES, "settle_drift", "steps", *(EVENT_SUMMARY if keep_events else ())]
+    names = [*METRIC_NAMES, "settle_drift", "steps", "period", "symmetric", *REGIME_NUMBERS,
+             *(EVENT_SUMMARY if keep_events else ())]
     part = xr.Dataset({k: ("case", np.asarray(result[k])) for k in names})
-    part["status"] = ("case", np.array(result["status"], dtype=object))  # variable-length strings
+    for k in ("status", "regime", "walls"):
+        part[k] = ("case", np.array(result[k], dtype=object))  # variable-length strings
     part.to_zarr(store, region=region, mode="r+", consolidated=False)
     done = xr.Dataset({"done": ("case", np.ones(b - a, dtype=bool))})
     done.to_zarr(store, region=region, mode="r+", consolidated=False)
