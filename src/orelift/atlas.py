@@ -72,16 +72,16 @@ def lyapunov_regimes(results: list[Result]) -> list[Regime | None]:
 
 
 def bifurcation(base: Case, group: str, values, **fixed) -> pd.DataFrame:
-    """Poincaré-section values of x_r/D and v_pz/U over the window, one row per section point, for
-    each value of a dimensionless group (``f_star``, ``a_star``, ``beta`` or ``lam``), with the
-    regime of each case."""
+    """Poincaré-section values of x_r/D and v_pz/U over the last half of the window (the first
+    half may still hold a slow approach to the orbit), one row per section point, for each value of
+    a dimensionless group (``f_star``, ``a_star``, ``beta`` or ``lam``), with the regime of each case."""
     from orelift.studies import with_groups
 
     cases = [with_groups(base, **{group: float(v)}, **fixed) for v in values]
     results = simulate_many(cases, keep="metrics")
     rows = []
     for v, r, regime in zip(values, results, lyapunov_regimes(results)):
-        t0 = r.case.duration - r.case.run.averaging_periods * r.case.period * (1 + 1e-12)
+        t0 = r.case.duration - 0.5 * r.case.run.averaging_periods * r.case.period * (1 + 1e-12)
         sec = r.section[r.section[:, 0] >= t0] if r.section is not None else np.empty((0, 7))
         label = regime.regime if regime else r.status
         D, U = r.case.riser.diameter, r.case.riser.axial_velocity

@@ -1,6 +1,7 @@
 """Command line of orelift: ``run`` (one case), ``paper`` (the paper's studies), ``sweep``
-(parameter maps into a Zarr store), ``validate`` (verification and validation checks) and
-``config show`` (the full configuration); ``orelift --version``.
+(parameter maps into a Zarr store), ``atlas`` (a sweep that classifies every motion, and its regime
+map), ``bifurcation`` (Poincaré sections against one group), ``validate`` (verification and
+validation checks) and ``config show`` (the full configuration); ``orelift --version``.
 
 Bad input ends with one clear message on stderr and exit status 2 (``--debug`` shows the
 traceback); a numerical failure is a status in the output, with exit status 1.
@@ -192,16 +193,13 @@ def paper(
     console.print(f"{summary['cases']} cases ({walls}); report, figures and tables in {out}/")
 
 
-@app.command()
-def sweep(
-    spec: Annotated[Path, typer.Argument(help="sweep specification (TOML)")],
-    out: Annotated[Path, typer.Option("--out", help="Zarr store to write")],
-    workers: Annotated[Optional[int], typer.Option("--workers", help="processes (default: all cores)")] = None,
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="'local' (dask LocalCluster) or a dask scheduler address")] = None,
-    resume: Annotated[bool, typer.Option("--resume", help="complete an interrupted sweep in --out")] = False,
-    debug: DebugOpt = False,
-):
-    """Run a parameter sweep into a resumable Zarr store (local processes or Dask)."""
+SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", help="'local' (dask LocalCluster) or a dask scheduler address")]
+WorkersOpt = Annotated[Optional[int], typer.Option("--workers", help="processes (default: all cores)")]
+ResumeOpt = Annotated[bool, typer.Option("--resume", help="complete an interrupted sweep in --out")]
+
+
+def _run_sweep(spec: Path, out: Path, workers, scheduler, resume, debug, **spec_changes):
+    """Load the spec (with ``spec_changes``), run it into ``out`` with a progress bar; the store."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from orelift import sweep as sw
@@ -209,7 +207,7 @@ def sweep(
     if workers is not None and workers < 1:
         _fail(f"--workers {workers}: must be at least 1", debug)
     try:
-        spec_obj = sw.load_spec(spec)
+        spec_obj = sw.load_spec(spec).model_copy(update=spec_changes)
         with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                       TextColumn("{task.fields[failed]} failed"), TimeRemainingColumn(), console=err) as bar:
 
@@ -226,6 +224,92 @@ def sweep(
         _fail(str(exc), debug)
     n_ok = int((ds["status"] == "ok").sum())
     Console().print(f"{ds.sizes['case']} cases in {out} ({n_ok} ok); open with orelift.sweep.open('{out}')")
+    return ds
+
+
+@app.command()
+def sweep(
+    spec: Annotated[Path, typer.Argument(help="sweep specification (TOML)")],
+    out: Annotated[Path, typer.Option("--out", help="Zarr store to write")],
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    resume: ResumeOpt = False,
+    debug: DebugOpt = False,
+):
+    """Run a parameter sweep into a resumable Zarr store (local processes or Dask)."""
+    _run_sweep(spec, out, workers, scheduler, resume, debug)
+
+
+@app.command()
+def atlas(
+    spec: Annotated[Path, typer.Argument(help="sweep specification (TOML) with axes f_star and a_star")],
+    out: Annotated[Path, typer.Option("--out", help="Zarr store to write")],
+    panel: Annotated[Optional[str], typer.Option("--panel", help="a third axis drawn as one panel per value, e.g. beta")] = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    resume: ResumeOpt = False,
+    debug: DebugOpt = False,
+):
+    """Regime atlas: a sweep that classifies every case's settled motion (with the Lyapunov
+    exponent of the motions that do not repeat) and a regime map beside the store."""
+    from orelift.plotting import atlas as atlas_figure
+    from orelift.result import write_atomic
+    from orelift.studies import S1_AMPLITUDES
+
+    ds = _run_sweep(spec, out, workers, scheduler, resume, debug, lyapunov=True)
+    missing = [a for a in ("f_star", "a_star", *([panel] if panel else [])) if a not in ds]
+    if missing:
+        _fail(f"{spec}: the atlas needs the sweep axis '{missing[0]}'", debug)
+    fig, _ = atlas_figure(ds, panel=panel, table1=S1_AMPLITUDES)
+    figure = out.with_name(out.stem + "_regimes.png")
+    write_atomic(figure, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    counts = ds["regime"].to_series().value_counts()
+    Console().print("regimes: " + ", ".join(f"{k} {v}" for k, v in counts.items()) + f"; map in {figure}")
+
+
+@app.command()
+def bifurcation(
+    over: Annotated[str, typer.Option("--over", help="the group varied: f_star, a_star, beta or lambda")] = "a_star",
+    start: Annotated[float, typer.Option("--from", help="first value")] = 0.5,
+    stop: Annotated[float, typer.Option("--to", help="last value")] = 4.0,
+    num: Annotated[int, typer.Option("--num", help="number of values")] = 400,
+    f_star: Annotated[Optional[float], typer.Option("--f-star", help="f D/U held fixed")] = None,
+    a_star: Annotated[Optional[float], typer.Option("--a-star", help="A/D held fixed")] = None,
+    beta: Annotated[Optional[float], typer.Option("--beta", help="rho_p/rho_f held fixed")] = None,
+    lam: Annotated[Optional[float], typer.Option("--lambda", help="d/D held fixed")] = None,
+    config: Annotated[Optional[Path], typer.Option("--config", help="base case TOML")] = None,
+    set_: SetOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-bifurcation"),
+    force: Annotated[bool, typer.Option("--force", help="overwrite results already in --out")] = False,
+    debug: DebugOpt = False,
+):
+    """Bifurcation diagram: the Poincaré-section values of x_r/D and v_pz/U at riser phase 0 over
+    the window, against one dimensionless group (bifurcation.csv and bifurcation.png in --out)."""
+    import numpy as np
+
+    from orelift.atlas import bifurcation as diagram
+    from orelift.plotting import bifurcation as figure
+    from orelift.result import write_atomic
+
+    groups = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam"}
+    if over not in groups:
+        _fail(f"--over {over}: choose from {', '.join(groups)}", debug)
+    if num < 2:
+        _fail(f"--num {num}: must be at least 2", debug)
+    _refuse_earlier_results(out / "bifurcation.csv", force, debug)
+    fixed = {k: v for k, v in {"f_star": f_star, "a_star": a_star, "beta": beta, "lam": lam}.items()
+             if v is not None and k != groups[over]}
+    base = _case(config, set_, debug)
+    try:
+        df = diagram(base, groups[over], np.linspace(start, stop, num), **fixed)
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    write_atomic(out / "bifurcation.csv", lambda tmp: df.to_csv(tmp, index=False))
+    fig, _ = figure(df, groups[over])
+    write_atomic(out / "bifurcation.png", lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    counts = df.drop_duplicates(groups[over])["regime"].value_counts()
+    Console().print(f"{num} cases: " + ", ".join(f"{k} {v}" for k, v in counts.items())
+                    + f"; bifurcation.csv and bifurcation.png in {out}/")
 
 
 @app.command()
