@@ -12,11 +12,13 @@ nav:
   - The model: model.md
   - Verification and validation: verification.md
   - The paper's studies: paper.md
+  - Regime atlas: atlas.md
   - Performance: performance.md
   - API reference:
       - Running a case: api/simulate.md
       - Configuration: api/config.md
       - Sweeps: api/sweep.md
+      - Regimes and the atlas: api/atlas.md
       - Studies and the paper: api/paper.md
       - Validation: api/validation.md
 markdown_extensions:

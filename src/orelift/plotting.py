@@ -83,6 +83,7 @@ def atlas(ds, x: str = "f_star", y: str = "a_star", panel: str | None = None, ta
     dashed and the points ``table1`` ({f_star: [a_star, ...]}, the paper's Table 1) overlaid."""
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
+    from matplotlib.ticker import NullFormatter
 
     names = list(ATLAS_CLASSES)
     cols = [x, y, "regime", "collisions_per_period", "walls", "symmetric"] + ([panel] if panel else [])
@@ -90,7 +91,7 @@ def atlas(ds, x: str = "f_star", y: str = "a_star", panel: str | None = None, ta
     df["class"] = [names.index(atlas_class(r, c, w, s)) for r, c, w, s in
                    zip(df["regime"], df["collisions_per_period"], df["walls"], df["symmetric"])]
     groups = list(df.groupby(panel)) if panel else [(None, df)]
-    fig = Figure(figsize=(5.0 * len(groups) + 2.4, 4.2))
+    fig = Figure(figsize=(4.6 * len(groups) + 2.8, 4.2))
     axes = np.atleast_1d(fig.subplots(1, len(groups), sharey=True))
     cmap = ListedColormap(list(ATLAS_CLASSES.values()))
     for ax, (value, g) in zip(axes, groups):
@@ -103,14 +104,18 @@ def atlas(ds, x: str = "f_star", y: str = "a_star", panel: str | None = None, ta
         if table1:
             pts = [(f, a) for f, amps in table1.items() for a in amps]
             ax.plot(*zip(*pts), "k.", ms=3, label="Table 1")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+        for axis, scale, values in ((ax.xaxis, ax.set_xscale, g[x]), (ax.yaxis, ax.set_yscale, g[y])):
+            if values.min() > 0 and values.max() / values.min() > 10:  # a wide positive axis: log
+                scale("log")
+                ticks = [v for v in (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50) if values.min() <= v <= values.max()]
+                axis.set_ticks(ticks, [f"{v:g}" for v in ticks])
+                axis.set_minor_formatter(NullFormatter())
         ax.set_xlabel(x)
         ax.set_title(f"{panel} = {value:g}" if panel else "regimes")
     axes[0].set_ylabel(y)
     present = sorted(set(df["class"]))
     fig.legend([Patch(color=cmap(i)) for i in present], [names[i] for i in present], loc="center right", fontsize=8)
-    fig.subplots_adjust(left=0.08, right=1 - 2.3 / fig.get_figwidth(), bottom=0.13, top=0.92, wspace=0.08)
+    fig.subplots_adjust(left=0.7 / fig.get_figwidth(), right=1 - 2.7 / fig.get_figwidth(), bottom=0.13, top=0.92, wspace=0.08)
     return fig, axes
 
 
