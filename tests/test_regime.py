@@ -157,3 +157,19 @@ def test_section_is_at_riser_phase_zero():
     ds = r.dataset.sel(time=t)
     assert np.array_equal(r.section[:, 3], ds["particle_position"].sel(component="z").to_numpy())
     assert np.array_equal(r.section[:, 1], ds["relative_displacement"].to_numpy())
+
+
+def test_run_reports_the_regime(tmp_path):
+    """orelift run prints the regime and puts it in the JSON summary (no NaN in the JSON)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+
+    args = ["run", "--set", "riser.motion.frequency=1.5", "--set", "run.periods=24", "--out", str(tmp_path / "o")]
+    res = CliRunner().invoke(app, args)
+    assert "regime: periodic (period 1, 2 impacts per period, both walls, mirror images)" in res.output
+    res = CliRunner().invoke(app, [*args, "--json", "--force"])
+    regime = json.loads(res.output, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))["regime"]
+    assert regime["regime"] == "periodic" and regime["lyapunov_per_period"] is None

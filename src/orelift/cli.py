@@ -104,6 +104,11 @@ def _print_table(result, out_dir: Path | None) -> None:
             text = f"{v:.5g}"
         table.add_row(label, text)
     console.print(table)
+    if result.regime:
+        g = result.regime
+        shape = {"none": "no wall contact", "one": "one wall", "both": "both walls"}[g.walls]
+        console.print(f"regime: {g.regime} (period {g.period or '-'}, {g.impacts_per_period:g} impacts per period, "
+                      f"{shape}{', mirror images' if g.symmetric else ''})")
     tm = result.timing
     console.print(
         f"{tm['steps']} steps ({tm['contact_steps']} near contact), {len(result.events)} contacts, "
@@ -143,7 +148,7 @@ def run(
     fig, _ = time_histories(result)
     write_atomic(out / "time_histories.png", lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
     if json_out:
-        keys = ("status", "metrics", "config", "timing", "explanation", "failure")
+        keys = ("status", "metrics", "regime", "config", "timing", "explanation", "failure")
         sys.stdout.write(json.dumps({k: summary[k] for k in keys}) + "\n")
     else:
         _print_table(result, out)

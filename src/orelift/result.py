@@ -142,6 +142,8 @@ class Result:
             "timing": self.timing,
             "warnings": self.warnings,
             "failure": self.failure,
+            "regime": {k: None if isinstance(v, float) and math.isnan(v) else v  # JSON has no NaN
+                       for k, v in self.regime.to_dict().items()} if self.regime else None,
             "orelift_version": __version__,
         }
 
