@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from orelift.analysis.regime import SATURATION, Regime, lyapunov_exponent, with_lyapunov
+from orelift.analysis.regime import SATURATION, Regime, lyapunov_exponent, scaled_section, with_lyapunov
 from orelift.config import Case, make_case
 from orelift.core.params import initial_state
 from orelift.result import Result
@@ -19,21 +19,13 @@ from orelift.simulate import simulate_many
 TWIN_OFFSET = 1e-5  # D: the twin starts this far off the settled trajectory, in x (30x the restart error)
 
 
-def _normalised(case: Case, section: np.ndarray) -> np.ndarray:
-    """Section rows over D and U, without time and height: (x, y, v_x, v_y, v_z) relative to the axis."""
-    D, U = case.riser.diameter, case.riser.axial_velocity
-    return np.column_stack([section[:, 1] / D, section[:, 2] / D, section[:, 4] / U, section[:, 5] / U,
-                            section[:, 6] / U])
-
-
 def twin_case(result: Result, offset: float = TWIN_OFFSET) -> tuple[Case, int]:
     """The case restarted at the first section time of the window from the settled state there,
     ``offset`` D away in x, every sinusoid of the riser motion shifted to that time (so the riser
     moves on exactly as before); and the row of the section where the twin starts. The history
     force, if on, restarts without memory."""
     case = result.case
-    t0 = case.duration - case.run.averaging_periods * case.period * (1 + 1e-12)
-    row = int(np.searchsorted(result.section[:, 0], t0))
+    row = int(np.searchsorted(result.section[:, 0], case.window_start))
     t_w, x, y, z, vx, vy, vz = result.section[row]
     data = case.model_dump()
     mot = data["riser"]["motion"]
@@ -61,8 +53,9 @@ def lyapunov_regimes(results: list[Result]) -> list[Regime | None]:
     twins = [twin_case(results[i]) for i in todo]
     runs = simulate_many([c for c, _ in twins], keep="metrics")
     for i, (_, row), twin in zip(todo, twins, runs):
-        base = _normalised(results[i].case, results[i].section[row:])
-        other = _normalised(twin.case, twin.section)
+        D, U = twin.case.riser.diameter, twin.case.riser.axial_velocity
+        base = scaled_section(results[i].section[row:], D, U)
+        other = scaled_section(twin.section, D, U)
         n = min(len(base), len(other))
         if twin.status not in ("ok", "not_settled") or n < 2:
             continue
@@ -81,8 +74,8 @@ def bifurcation(base: Case, group: str, values, **fixed) -> pd.DataFrame:
     results = simulate_many(cases, keep="metrics")
     rows = []
     for v, r, regime in zip(values, results, lyapunov_regimes(results)):
-        t0 = r.case.duration - 0.5 * r.case.run.averaging_periods * r.case.period * (1 + 1e-12)
-        sec = r.section[r.section[:, 0] >= t0] if r.section is not None else np.empty((0, 7))
+        half = 0.5 * (r.case.duration + r.case.window_start)
+        sec = r.section[r.section[:, 0] >= half] if r.section is not None else np.empty((0, 7))
         label = regime.regime if regime else r.status
         D, U = r.case.riser.diameter, r.case.riser.axial_velocity
         rows += [{group: float(v), "x_r_over_D": x / D, "v_pz_over_U": w / U, "regime": label, "status": r.status}

@@ -326,6 +326,12 @@ class Case(_Section):
         """Simulated time [s]: run.duration, else run.periods riser periods."""
         return self.run.duration if self.run.duration is not None else self.run.periods * self.period
 
+    @property
+    def window_start(self) -> float:
+        """Start of the metric window [s]: run.averaging_periods periods before the end (less a
+        rounding margin, so that a sample at the start belongs to the window)."""
+        return self.duration - self.run.averaging_periods * self.period * (1 + 1e-12)
+
 
 # ---------------------------------------------------------------------------------------------
 # errors, TOML and --set

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from orelift.analysis.metrics import Series, compute_metrics, transient_periods
-from orelift.analysis.regime import Regime, classify
+from orelift.analysis.regime import Regime, classify, scaled_section
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.integrator import (
@@ -179,20 +179,18 @@ def section_points(prep: Prepared, samples: np.ndarray, done: np.ndarray) -> np.
     return np.column_stack([t, y[:, 0] - xc, y[:, 1] - yc, y[:, 2], y[:, 3] - ucx, y[:, 4] - ucy, y[:, 5]])
 
 
-def window_regime(case: Case, section: np.ndarray, events: np.ndarray, lyapunov: float = math.nan) -> Regime:
-    """``orelift.analysis.regime.classify`` over the averaging window: the section points in it
-    (over D and U, without the height) and its wall contacts."""
-    t0 = case.duration - case.run.averaging_periods * case.period * (1 + 1e-12)
-    D, U = case.riser.diameter, case.riser.axial_velocity
-    pts = section[section[:, 0] >= t0]
-    pts = np.column_stack([pts[:, 1] / D, pts[:, 2] / D, pts[:, 4] / U, pts[:, 5] / U, pts[:, 6] / U])
+def window_regime(case: Case, section: np.ndarray, events: np.ndarray) -> Regime:
+    """``orelift.analysis.regime.classify`` over the averaging window: its section points and its
+    wall contacts."""
+    t0 = case.window_start
+    pts = scaled_section(section[section[:, 0] >= t0], case.riser.diameter, case.riser.axial_velocity)
     ev = events[events[:, E_T_START] >= t0]
     xc = riser_motion(case, ev[:, E_T_START])[0]
     mot = case.riser.motion
     contacts = {"phase": np.mod(mot.frequency * ev[:, E_T_START] + mot.phase / (2 * math.pi), 1.0),
                 "side": ev[:, E_Y_START] - xc, "speed": ev[:, E_VN_IN], "duration": ev[:, E_T_END] - ev[:, E_T_START],
                 "hertz_time": ev[:, E_T_HERTZ], "window_s": case.duration - t0}
-    return classify(pts, contacts, case.run.averaging_periods, lyapunov)
+    return classify(pts, contacts, case.run.averaging_periods)
 
 
 def simulate(case: Case, backend: str = "compiled") -> Result:

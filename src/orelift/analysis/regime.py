@@ -51,6 +51,13 @@ class Regime:
         return asdict(self)
 
 
+def scaled_section(section: np.ndarray, diameter: float, velocity: float) -> np.ndarray:
+    """Section rows (t, x, y, z, v_x, v_y, v_z relative to the axis, as ``Result.section``) as the
+    points the detectors compare: (x/D, y/D, v_x/U, v_y/U, v_z/U)."""
+    return np.column_stack([section[:, 1] / diameter, section[:, 2] / diameter, section[:, 4] / velocity,
+                            section[:, 5] / velocity, section[:, 6] / velocity])
+
+
 def recurrence_period(points: np.ndarray, max_period: int = MAX_PERIOD, tol: float = RECURRENCE_TOL) -> tuple[int, float]:
     """Smallest m <= max_period (and <= half the points) whose last cycle repeats the one before:
     |P_{k+m} - P_k| <= tol for the last m points, and that largest return distance; (0, the
