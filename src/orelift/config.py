@@ -186,7 +186,7 @@ class Solver(_Section):
     )
     rtol: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-8
     atol: Positive = Field(1e-10, description="absolute tolerance on m, m/s [-]")
-    max_step: Positive = Field(0.01, description="largest free-flight step [s]")
+    max_step: Positive = Field(0.05, description="largest free-flight step [s]")
     contact_steps: Annotated[int, Field(ge=10)] = Field(
         100, description="steps per Hertz contact time t_c in contact [-]"
     )
