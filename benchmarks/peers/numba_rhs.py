@@ -1,0 +1,108 @@
+"""orelift's right-hand side as a C callback (numbalsoda) and as a numba function (scikit-sundae).
+
+Everything the callback needs travels in one float64 buffer, ``data``, whose layout is given by
+the ``D_*`` offsets: the packed parameter vector ``p`` of ``orelift.core.params.pack``, the option
+codes ``o`` (stored as floats: ``force_terms`` only compares and tests them, so it compiles and
+runs unchanged with a float ``o``), the contact flag, counters, and scratch space for the force
+terms and the (unused, history-off) history state. The callback calls orelift's compiled
+``force_terms`` itself, so a peer integrates exactly the equations of the compiled core.
+
+Views made with ``numba.carray`` on the C pointers carry no reference count, so a call costs the
+right-hand side and nothing else.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+from numba import types
+
+from orelift.core.params import N_OPTIONS, N_PARAMS, N_STATE, N_TERMS, O_HISTORY, O_DOMAIN, DOMAIN_RISER
+from orelift.core.rhs import force_terms, overlap
+from orelift.physics.history import N_HS
+
+# layout of the data buffer
+D_P = 0
+D_O = D_P + N_PARAMS
+D_FLAG = D_O + N_OPTIONS  # 1.0 while in contact (the contact force acts where the overlap is > 0)
+D_NFEV = D_FLAG + 1  # right-hand-side evaluations, counted by the callback
+D_STEPS = D_NFEV + 1  # accepted steps seen by the event callback (numbalsoda's DOP853 driver)
+D_TMAX = D_STEPS + 1  # latest time the event callback has seen
+D_EPS_END = D_TMAX + 1  # the contact phase ends at overlap = -D_EPS_END (see ``events``)
+D_TERMS = D_EPS_END + 1
+D_HS = D_TERMS + 3 * N_TERMS
+D_SIZE = D_HS + N_HS
+
+# the C signature numbalsoda calls: f(t, y*, dydt*, data*); its event functions have the same one
+RHS_SIG = types.void(types.double, types.CPointer(types.double), types.CPointer(types.double),
+                     types.CPointer(types.double))
+
+_NO_HISTORY = np.zeros((0, 5))
+
+
+def make_data(p: np.ndarray, o: np.ndarray, in_contact: bool = False, eps_end: float = 0.0) -> np.ndarray:
+    """The data buffer for packed parameters ``p`` and options ``o`` (history force off)."""
+    if o[O_HISTORY]:
+        raise NotImplementedError("the peer right-hand side has no history force (forces.history = false)")
+    if o[O_DOMAIN] != DOMAIN_RISER:
+        raise NotImplementedError("the peer benchmark is the riser domain")
+    data = np.zeros(D_SIZE)
+    data[D_P:D_P + N_PARAMS] = p
+    data[D_O:D_O + N_OPTIONS] = o
+    data[D_FLAG] = 1.0 if in_contact else 0.0
+    data[D_EPS_END] = eps_end
+    data[D_TMAX] = -np.inf
+    return data
+
+
+@nb.njit(cache=True, error_model="numpy")
+def rhs(t, y, dydt, data):
+    """dy/dt = f(t, y) by ``orelift.core.rhs.force_terms``; counts the call in data[D_NFEV]."""
+    terms = data[D_TERMS:D_HS].reshape((N_TERMS, 3))
+    data[D_NFEV] += 1.0
+    force_terms(t, y, data[D_P:D_O], data[D_O:D_FLAG], data[D_FLAG] != 0.0, terms, dydt,
+                _NO_HISTORY, data[D_HS:D_SIZE])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def rhs_terms(t, y, data, terms, dydt):
+    """Force terms (N_TERMS x 3, N) and dy/dt, as ``force_terms`` fills them (for tests)."""
+    force_terms(t, y, data[D_P:D_O], data[D_O:D_FLAG], data[D_FLAG] != 0.0, terms, dydt,
+                _NO_HISTORY, data[D_HS:D_SIZE])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def events(t, y, g, data):
+    """The contact event: g[0] = overlap (upward crossing: contact start) in free flight; in
+    contact g[0] = -(overlap + eps_end) (upward crossing: contact end). The end is put eps_end
+    outside the wall so that a solver whose root finder lands a little inside it at the start does
+    not end the contact at once; the physics is unchanged, since the contact force acts only
+    where the overlap is positive. Counts accepted steps of a solver that calls it once per step
+    at increasing times (numbalsoda's DOP853 driver; its root finder calls it at earlier times)."""
+    if t > data[D_TMAX]:
+        data[D_TMAX] = t
+        data[D_STEPS] += 1.0
+    d = overlap(t, y, data[D_P:D_O], data[D_O:D_FLAG])
+    g[0] = -(d + data[D_EPS_END]) if data[D_FLAG] != 0.0 else d
+
+
+@nb.cfunc(RHS_SIG, cache=True, error_model="numpy")
+def rhs_cfunc(t, y_ptr, dydt_ptr, data_ptr):
+    rhs(t, nb.carray(y_ptr, (N_STATE,)), nb.carray(dydt_ptr, (N_STATE,)), nb.carray(data_ptr, (D_SIZE,)))
+
+
+@nb.cfunc(RHS_SIG, cache=True, error_model="numpy")
+def events_cfunc(t, y_ptr, g_ptr, data_ptr):
+    events(t, nb.carray(y_ptr, (N_STATE,)), nb.carray(g_ptr, (1,)), nb.carray(data_ptr, (D_SIZE,)))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def rhs_userdata(t, y, dydt, userdata):
+    """``rhs`` with the data buffer wrapped in a 1-tuple: scikit-sundae tests its userdata for
+    truth, which an array refuses."""
+    rhs(t, y, dydt, userdata[0])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def events_userdata(t, y, g, userdata):
+    events(t, y, g, userdata[0])
