@@ -5,6 +5,7 @@ import pytest
 from typer.testing import CliRunner
 
 from orelift import sweep
+from orelift.analysis.regime import REGIMES
 from orelift.cli import app
 
 runner = CliRunner()
@@ -41,7 +42,7 @@ def test_bifurcation_writes_the_section_table_and_figure(tmp_path):
     df = pd.read_csv(out / "bifurcation.csv")
     assert sorted(df["a_star"].unique()) == pytest.approx([0.5, 1.0, 1.5, 2.0])
     assert len(df[df["a_star"] == 1.0]) == 11  # the last half of a 20-period window, both ends
-    assert set(df["regime"]) <= {"no_contact", "periodic", "period_m", "quasi_periodic", "chaotic", "sliding"}
+    assert set(df["regime"]) <= set(REGIMES) - {"aperiodic"}  # the twins ran
     assert (out / "bifurcation.png").exists()
 
 

@@ -6,8 +6,8 @@ particle's offset from the axis and its velocity relative to the axis motion, ov
 height z is left out: the riser is the same at every height). The detectors work on any sequence of
 points, so they are tested on maps with known answers (the logistic map, a rotation of the circle):
 
-- ``recurrence_period``: the smallest m for which every section point returns within ``tol``
-  after m periods (period-m motion), or 0 (no return within the window);
+- ``recurrence_period``: the smallest m for which the last m section points repeat the m before
+  them within ``tol`` (period-m motion), or 0 (no repeat within the window);
 - ``lyapunov_exponent``: the growth rate per period of the distance between the sections of two
   nearby trajectories until it saturates (largest Lyapunov exponent, Benettin-style two-trajectory
   estimate without renormalisation);
@@ -122,7 +122,7 @@ def _mirror_images(phase: np.ndarray, side: np.ndarray, speed: np.ndarray) -> bo
     if plus.sum() != minus.sum():
         return False
     for p, v in zip(phase[plus], speed[plus]):
-        gap = np.abs((phase[minus] - p - 0.5 + 0.5) % 1.0 - 0.5)
+        gap = np.abs((phase[minus] - p) % 1.0 - 0.5)  # distance from p + 1/2 on the circle
         j = int(np.argmin(gap))
         if gap[j] > SYMMETRY_TOL or abs(speed[minus][j] - v) > SYMMETRY_TOL * max(v, 1e-12):
             return False
