@@ -19,6 +19,7 @@ nav:
       - Configuration: api/config.md
       - Sweeps: api/sweep.md
       - Regimes and the atlas: api/atlas.md
+      - Wall load and wear: api/wear.md
       - Studies and the paper: api/paper.md
       - Validation: api/validation.md
 markdown_extensions:

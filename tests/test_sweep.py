@@ -73,6 +73,12 @@ def test_store_layout(reference):
     assert {"riser.motion.frequency", "xr_am_over_D", "n_contacts", "max_impact_normal_speed"} <= set(ds.data_vars)
     assert ds.attrs["orelift_version"] and "spec_json" in ds.attrs
     np.testing.assert_allclose(sorted(set(ds["riser.motion.amplitude"].values)), [0.05, 0.1, 0.15])
+    # the regime and the wall wear of every case, so that their maps come from the same store
+    assert {"regime", "period", "walls", "symmetric", "max_thinning_mm_per_year",
+            "impacts_per_metre_per_second"} <= set(ds.data_vars)
+    hits = ds["n_contacts"] > 0
+    assert bool((ds["max_thinning_mm_per_year"].where(hits) > 0).any())
+    assert bool((ds["impacts_per_metre_per_second"].where(~hits, 0) == 0).all())
 
 
 def test_dask_local_cluster_equals_local_processes(spec_file, reference, tmp_path):

@@ -109,6 +109,12 @@ def _print_table(result, out_dir: Path | None) -> None:
         shape = {"none": "no wall contact", "one": "one wall", "both": "both walls"}[g.walls]
         console.print(f"regime: {g.regime} (period {g.period or '-'}, {g.impacts_per_period:g} impacts per period, "
                       f"{shape}{', mirror images' if g.symmetric else ''})")
+    if result.wear and result.wear["impacts_per_metre_per_second"] > 0:
+        w, cw = result.wear, result.case.wear
+        console.print(f"wall load at {cw.solids_flow:g} t/h of solids: {w['impacts_per_metre_per_second']:.4g} impacts "
+                      f"per metre per second at {w['mean_impact_speed']:.3g} m/s, {w['mean_impact_angle']:.3g} deg to the wall; "
+                      f"thinning (DNV-RP-O501, fitted to sand) up to {w['max_thinning_mm_per_year']:.3g} mm/year, "
+                      f"{w['mean_thinning_mm_per_year']:.3g} mm/year around the circumference")
     tm = result.timing
     console.print(
         f"{tm['steps']} steps ({tm['contact_steps']} near contact), {len(result.events)} contacts, "
@@ -148,7 +154,7 @@ def run(
     fig, _ = time_histories(result)
     write_atomic(out / "time_histories.png", lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
     if json_out:
-        keys = ("status", "metrics", "regime", "config", "timing", "explanation", "failure")
+        keys = ("status", "metrics", "regime", "wear", "config", "timing", "explanation", "failure")
         sys.stdout.write(json.dumps({k: summary[k] for k in keys}) + "\n")
     else:
         _print_table(result, out)

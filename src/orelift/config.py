@@ -201,6 +201,22 @@ class Solver(_Section):
     )
 
 
+class Wear(_Section):
+    """Load and wear on the riser wall from the contacts (docs/model.md §6.2): the solids flow it
+    scales with and the erosion model's constants (DNV-RP-O501, 2015, steel)."""
+
+    solids_flow: Positive = Field(
+        1.0, description="solids mass flow through the riser, every particle moving as the simulated "
+        "one [t/h] (1 t/h: about 7 % solids by volume in the paper's reference case)"
+    )
+    wall_density: Positive = Field(7800.0, description="density of the riser wall (steel) [kg/m3]")
+    erosion_constant: Positive = Field(2.0e-9, description="K of E = K U^n F(alpha) [(m/s)^-n]")
+    velocity_exponent: Positive = Field(2.6, description="n of E = K U^n F(alpha) [-]")
+    sectors: Annotated[int, Field(ge=4)] = Field(
+        36, description="circumference sectors of the wear map [-]"
+    )
+
+
 AVERAGING_PERIODS = 20  # the paper's metric window, in periods
 
 
@@ -245,6 +261,7 @@ class Case(_Section):
     forces: Forces = Field(default_factory=Forces)
     solver: Solver = Field(default_factory=Solver)
     run: Run = Field(default_factory=Run)
+    wear: Wear = Field(default_factory=Wear)
 
     @model_validator(mode="after")
     def _geometry(self) -> "Case":

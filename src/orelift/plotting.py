@@ -137,3 +137,22 @@ def bifurcation(df, group: str):
     axes[0].legend(fontsize=7, markerscale=6, loc="best")
     fig.subplots_adjust(left=0.12, right=0.97, top=0.96, bottom=0.08, hspace=0.08)
     return fig, axes
+
+
+def wear_map(result):
+    """The wall's wear around the circumference (thinning rate per sector, polar) and the
+    distributions of impact speed and angle over the window (``Result.wear``, ``Result.events``)."""
+    w, case = result.wear, result.case
+    ev = result.events[result.events["t_start"].to_numpy() >= case.window_start]
+    fig = Figure(figsize=(10, 3.6))
+    polar = fig.add_subplot(1, 3, 1, projection="polar")
+    width = 2 * np.pi / len(w["sector_theta"])
+    polar.bar(np.radians(w["sector_theta"]), w["thinning_mm_per_year"], width=width, color="C3")
+    polar.set_title(f"thinning [mm/year] at {case.wear.solids_flow:g} t/h", fontsize=9)
+    speed, angle = fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)
+    speed.hist(np.hypot(ev["impact_normal_speed"], ev["impact_tangential_speed"]), bins=20, color="C0")
+    speed.set(xlabel="impact speed relative to the wall [m/s]", ylabel="contacts")
+    angle.hist(ev["impact_angle"], bins=np.linspace(0, 90, 19), color="C1")
+    angle.set(xlabel="impact angle to the wall [degree]")
+    fig.subplots_adjust(left=0.05, right=0.98, bottom=0.17, top=0.88, wspace=0.35)
+    return fig

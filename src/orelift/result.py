@@ -17,7 +17,7 @@ from orelift import __version__
 from orelift.analysis.regime import Regime
 from orelift.config import Case, to_toml
 from orelift.core import integrator as ig
-from orelift.core.params import TERMS
+from orelift.core.params import TERMS, riser_motion
 from orelift.core.status import EXPLANATIONS
 
 EVENT_COLUMNS = {
@@ -35,16 +35,57 @@ EVENT_COLUMNS = {
     "restitution": (ig.E_RESTITUTION, "1", "restitution the dashpot was set for at this impact"),
 }
 STEP_GUARD = 50  # a contact step above t_c / 50 is reported (LIGGGHTS' fix check/timestep/gran)
+WALL_LOAD_COLUMNS = {
+    # name: (units, description), derived per contact by ``wall_load``
+    "theta": ("degree", "where on the circumference: angle of the contact point from +x in the riser's frame"),
+    "elevation": ("m", "height of the particle centre at contact start"),
+    "impact_angle": ("degree", "angle of the impact velocity to the wall surface (90: head-on)"),
+    "normal_impulse": ("N s", "impulse of the contact force along the wall normal"),
+    "tangential_impulse": ("N s", "impulse of the contact force along the wall"),
+    "impact_normal_energy": ("J", "kinetic energy of the normal approach, m_p v_n^2 / 2, relative to the wall"),
+    "impact_tangential_energy": ("J", "kinetic energy of the tangential motion at impact, m_p v_t^2 / 2"),
+    "energy_dissipated": ("J", "kinetic energy relative to the wall lost across the contact (m_p)"),
+}
+
+
+def wall_load(case: Case, events: np.ndarray) -> dict[str, np.ndarray]:
+    """Per contact: where it hits, at what angle, the contact impulse split along the wall normal
+    (outward, from the axis through the contact point; -z on the plane wall) and the wall, and the
+    particle's kinetic energy relative to the wall (particle mass: the added mass is the fluid's)."""
+    x, y, z = (events[:, ig.E_Y_START + i] for i in range(3))
+    if case.domain == "plane_wall":
+        nx, ny, nz = np.zeros_like(x), np.zeros_like(x), -np.ones_like(x)
+        theta = np.full_like(x, np.nan)
+    else:
+        xc, yc, *_ = riser_motion(case, events[:, ig.E_T_START])
+        dx, dy = x - xc, y - yc
+        r = np.hypot(dx, dy)
+        nx, ny, nz = dx / r, dy / r, np.zeros_like(x)
+        theta = np.degrees(np.arctan2(dy, dx))
+    jx, jy, jz = (events[:, ig.E_IMPULSE + i] for i in range(3))
+    jn = -(jx * nx + jy * ny + jz * nz)  # the wall pushes the particle inwards
+    jt = np.sqrt(np.maximum(jx * jx + jy * jy + jz * jz - jn * jn, 0.0))
+    m = case.particle.density * math.pi * case.particle.diameter ** 3 / 6
+    vn_in, vt_in = events[:, ig.E_VN_IN], events[:, ig.E_VT_IN]
+    vn_out, vt_out = events[:, ig.E_VN_OUT], events[:, ig.E_VT_OUT]
+    return {
+        "theta": theta, "elevation": z, "impact_angle": np.degrees(np.arctan2(vn_in, vt_in)),
+        "normal_impulse": jn, "tangential_impulse": jt,
+        "impact_normal_energy": 0.5 * m * vn_in ** 2, "impact_tangential_energy": 0.5 * m * vt_in ** 2,
+        "energy_dissipated": 0.5 * m * (vn_in ** 2 + vt_in ** 2 - vn_out ** 2 - vt_out ** 2),
+    }
 
 
 def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
-    """One row per wall contact, with its phase in the riser period and its duration."""
+    """One row per wall contact, with its phase in the riser period, its duration and its load on
+    the wall (``wall_load``)."""
     cols = {name: events[:, col] for name, (col, _, _) in EVENT_COLUMNS.items()}
     mot = case.riser.motion
     cols["phase"] = np.mod(mot.frequency * cols["t_start"] + mot.phase / (2 * math.pi), 1.0)
     cols["duration"] = cols["t_end"] - cols["t_start"]
     cols["steps"] = cols["steps"].astype(int)
     cols["step_ok"] = cols["max_step"] <= cols["hertz_time"] / STEP_GUARD
+    cols.update(wall_load(case, events))
     return pd.DataFrame(cols, copy=False)  # built whole: adding columns to a frame costs ~0.2 ms each
 
 
@@ -92,6 +133,8 @@ def build_dataset(case, t, states, riser, forces, in_contact, table) -> xr.Datas
     for name, (_, units, desc) in EVENT_COLUMNS.items():
         ds[f"contact_{name}"] = ("contact", table[name].to_numpy(), {"units": units, "long_name": desc})
     ds["contact_phase"] = ("contact", table["phase"].to_numpy(), {"units": "1", "long_name": "phase in the riser period"})
+    for name, (units, desc) in WALL_LOAD_COLUMNS.items():
+        ds[f"contact_{name}"] = ("contact", table[name].to_numpy(), {"units": units, "long_name": desc})
     ds.attrs.update(
         {
             "title": "orelift single-particle riser simulation",
@@ -120,6 +163,7 @@ class Result:
     failure: dict | None = None  # where a numerical failure stopped the run
     section: np.ndarray | None = None  # Poincaré section: rows (t, x - x_c, y - y_c, z, v_x - u_cx, v_y - u_cy, v_z)
     regime: Regime | None = None  # the settled motion over the window (riser runs that finished)
+    wear: dict | None = None  # load and wear on the wall over the window (``orelift.analysis.wear``)
 
     @property
     def ok(self) -> bool:
@@ -142,8 +186,8 @@ class Result:
             "timing": self.timing,
             "warnings": self.warnings,
             "failure": self.failure,
-            "regime": {k: None if isinstance(v, float) and math.isnan(v) else v  # JSON has no NaN
-                       for k, v in self.regime.to_dict().items()} if self.regime else None,
+            "regime": _json_ready(self.regime.to_dict()) if self.regime else None,
+            "wear": _json_ready(self.wear) if self.wear else None,
             "orelift_version": __version__,
         }
 
@@ -153,6 +197,16 @@ class Result:
         if self.metrics:
             ds.attrs["metrics_json"] = json.dumps(self.metrics)
         write_atomic(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+def _json_ready(record: dict) -> dict:
+    """Arrays as lists and NaN as None (JSON has no NaN)."""
+    out = {}
+    for k, v in record.items():
+        v = v.tolist() if isinstance(v, np.ndarray) else v
+        out[k] = [None if isinstance(x, float) and math.isnan(x) else x for x in v] if isinstance(v, list) else (
+            None if isinstance(v, float) and math.isnan(v) else v)
+    return out
 
 
 def write_atomic(path: Path, writer) -> None:

@@ -15,6 +15,7 @@ import numpy as np
 
 from orelift.analysis.metrics import Series, compute_metrics, transient_periods
 from orelift.analysis.regime import Regime, classify, scaled_section
+from orelift.analysis.wear import wall_wear
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.integrator import (
@@ -154,6 +155,10 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
         "contact_steps": int(counters[3]),
     }
     table = events_table(case, events)
+    wear = None
+    if metrics is not None:
+        window = table[table["t_start"].to_numpy() >= case.window_start]
+        wear = wall_wear(case, window, metrics["vpz_ave_over_U"] * case.riser.axial_velocity)
     ds = None
     if keep_series:
         dashpot = contact_dashpot(t, events)
@@ -167,7 +172,8 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
                    "wall_overlap_m": float(overlap(t_final, y_final, prep.p, prep.o))}
     return Result(case=case, status=name, t_final=float(t_final), dataset=ds, events=table,
                   metrics=metrics, settle_drift=float(drift), transient_periods=transient,
-                  timing=timing, warnings=step_warnings(table), failure=failure, section=section, regime=regime)
+                  timing=timing, warnings=step_warnings(table), failure=failure, section=section, regime=regime,
+                  wear=wear)
 
 
 def section_points(prep: Prepared, samples: np.ndarray, done: np.ndarray) -> np.ndarray:

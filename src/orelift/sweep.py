@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, Validatio
 
 from orelift import __version__
 from orelift.analysis.metrics import METRIC_NAMES
+from orelift.analysis.wear import WEAR_NAMES
 from orelift.config import Case, ConfigError, apply_overrides, make_case, to_toml, unknown_key
 
 GROUPS = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam"}
@@ -152,6 +153,8 @@ def run_chunk(spec_json: str, start: int, stop: int) -> dict:
     regimes = [regime_fields(g) for g in (lyapunov_regimes(results) if spec.lyapunov else [r.regime for r in results])]
     for key in ("regime", "period", "walls", "symmetric", *REGIME_NUMBERS):
         out[key] = [g[key] for g in regimes]
+    for key in WEAR_NAMES:
+        out[key] = [r.wear[key] if r.wear else np.nan for r in results]
     for m in METRIC_NAMES:
         out[m] = [np.nan if r.metrics is None else float(r.metrics[m]) for r in results]
     out["settle_drift"] = [r.settle_drift for r in results]
@@ -179,7 +182,7 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
         data[key] = ("case", vals)
     for m in (*METRIC_NAMES, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
         data[m] = ("case", np.full(n, np.nan))
-    for m in REGIME_NUMBERS:
+    for m in (*REGIME_NUMBERS, *WEAR_NAMES):
         data[m] = ("case", np.full(n, np.nan))
     data["steps"] = ("case", np.zeros(n, dtype=np.int64))
     data["period"] = ("case", np.full(n, -1, dtype=np.int64))
@@ -198,7 +201,7 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
 def _write(store: Path, result: dict, keep_events: bool):
     a, b = result["start"], result["stop"]
     region = {"case": slice(a, b)}
-    names = [*METRIC_NAMES, "settle_drift", "steps", "period", "symmetric", *REGIME_NUMBERS,
+    names = [*METRIC_NAMES, "settle_drift", "steps", "period", "symmetric", *REGIME_NUMBERS, *WEAR_NAMES,
              *(EVENT_SUMMARY if keep_events else ())]
     part = xr.Dataset({k: ("case", np.asarray(result[k])) for k in names})
     for k in ("status", "regime", "walls"):

@@ -16,7 +16,7 @@ from orelift.core import status
 from orelift.core.borrowed import borrowed
 from orelift.core.dopri import A, C, E, dense
 from orelift.core.params import (
-    N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
+    N_STATE, N_TERMS, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_CONTACT, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_WET,
     P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
     P_H_CONTACT_FIXED, P_H_FREE, P_MA_UNIT, P_MAX_OVERLAP, P_MU_F, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_RTOL,
     P_ST_CRIT,
@@ -36,7 +36,8 @@ E_Y_END = 15  # 6 entries at contact end
 E_H_MAX = 21  # largest step taken in the impact (the first SUSTAINED_CONTACT t_c of the contact)
 E_RESTITUTION = 22  # restitution the dashpot was set for at this impact (wet model: per impact)
 E_DASHPOT = 23  # the dashpot constant C_n used through this contact
-N_EVENT_FIELDS = 24
+E_IMPULSE = 24  # 3 entries: impulse of the contact force on the particle over the contact [N s]
+N_EVENT_FIELDS = 27
 
 # a contact older than this many Hertz times t_c is sustained (resting or sliding on the wall): the
 # impact is over, and the step is left to the error control instead of t_c/N
@@ -48,10 +49,15 @@ N_COUNTERS = 4
 
 
 @kernel
-def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs):
+def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs, load):
     """One DP5(4) step from (t, y) with k[0] = f(t, y) given; fills k[1:7] and ynew, returns the
-    unscaled error estimate in ystage."""
+    unscaled error estimate in ystage. In contact, ``load`` (the contact force at the step start
+    in [0:3]) receives the contact force at its end in [3:6] and its impulse over the step in
+    [6:9], by the quadrature that gives ynew, so that the impulse is the velocity change the
+    contact force made."""
     n = y.shape[0]
+    for i in range(3):
+        load[6 + i] = h * A[6, 0] * load[i] if in_contact else 0.0
     # the state index innermost: independent updates instead of one dependent sum per component
     # (5 % of the collision benchmark)
     for s in range(1, 7):
@@ -65,6 +71,12 @@ def _dopri_step(t, y, h, k, p, o, in_contact, terms, ystage, ynew, hist, hs):
             for i in range(n):
                 ynew[i] = ystage[i]
         force_terms(t + C[s] * h, ystage, p, o, in_contact, terms, k[s], hist, hs)
+        if in_contact:
+            for i in range(3):
+                if s < 6:
+                    load[6 + i] += h * A[6, s] * terms[T_CONTACT, i]
+                else:
+                    load[3 + i] = terms[T_CONTACT, i]
     for i in range(n):
         ystage[i] = 0.0
     for s in range(7):
@@ -204,6 +216,7 @@ def open_record(ev, ts, ys, p, o):
     ev[E_MAX_OVERLAP] = 0.0
     ev[E_STEPS] = 0.0
     ev[E_Y_START:E_Y_START + 6] = ys[:6]
+    ev[E_IMPULSE:E_IMPULSE + 3] = 0.0
     return h_contact
 
 
@@ -229,7 +242,7 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
     n = N_STATE
     return _run(
         y0, t_end, p.copy(), o, t_out, samples, events, counters, hist.copy(), y_final,
-        np.zeros((5, n)), np.zeros((7, n)), np.zeros((N_TERMS, 3)), np.zeros(N_HS),
+        np.zeros((6, n)), np.zeros((7, n)), np.zeros((N_TERMS, 3)), np.zeros(N_HS),
     )
 
 
@@ -237,13 +250,13 @@ def integrate(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final):
 def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work, k, terms, hs):
     """The body of ``integrate``. ``p`` and ``hist`` are its copies: the wet contact model
     resets the dashpot constant at each impact and the history modes advance with every accepted
-    step. ``work`` holds the state, the trial state, the stage state, a dense-output buffer and a
-    scratch derivative."""
+    step. ``work`` holds the state, the trial state, the stage state, a dense-output buffer, a
+    scratch derivative and the contact load of the step (``_dopri_step``)."""
     n = N_STATE
     p, o, t_out, samples, events = borrowed(p), borrowed(o), borrowed(t_out), borrowed(samples), borrowed(events)
     counters, hist, k, terms, hs = borrowed(counters), borrowed(hist), borrowed(k), borrowed(terms), borrowed(hs)
     work = borrowed(work)
-    y, ynew, ystage, buf, buf2 = work[0], work[1], work[2], work[3], work[4]
+    y, ynew, ystage, buf, buf2, load = work[0], work[1], work[2], work[3], work[4], work[5]
     y[:] = y0
     rtol, atol = p[P_RTOL], p[P_ATOL]
     h_free = p[P_H_FREE]
@@ -272,6 +285,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
     hs[HS_W:HS_W + 3] = w0
     force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
     counters[C_RHS] += 1
+    load[0:3] = terms[T_CONTACT]
     _, g0 = slip_and_rate(t, y, k[0], p, o)
     hs[HS_G:HS_G + 3] = g0
     while i_out < t_out.shape[0] and t_out[i_out] <= t:
@@ -291,7 +305,7 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
         else:
             h = min(h, h_free)
         h = min(h, t_end - t)
-        _dopri_step(t, y, h, k, p, o, in_phase, terms, ystage, ynew, hist, hs)
+        _dopri_step(t, y, h, k, p, o, in_phase, terms, ystage, ynew, hist, hs, load)
         counters[C_RHS] += 6
         err = _error_norm(ystage, y, ynew, rtol, atol)
         has_nan = False
@@ -385,6 +399,8 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
             if impact or step_fixed:
                 ev[E_H_MAX] = max(ev[E_H_MAX], theta_cut * h)
             ev[E_MAX_OVERLAP] = max(ev[E_MAX_OVERLAP], d_new)
+            for i in range(3):
+                ev[E_IMPULSE + i] += load[6 + i]
             if d_new > p[P_MAX_OVERLAP]:
                 code = status.WALL_PENETRATION
                 t = t_new
@@ -410,9 +426,11 @@ def _run(y0, t_end, p, o, t_out, samples, events, counters, hist, y_final, work,
                 h = h_contact
             force_terms(t, y, p, o, in_phase, terms, k[0], hist, hs)
             counters[C_RHS] += 1
+            load[0:3] = terms[T_CONTACT]
         else:
             for i in range(n):
                 k[0, i] = k[6, i]
+            load[0:3] = load[3:6]
             if not step_fixed:
                 fac = 10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.2))
                 h *= min(fac, 1.0) if rejected else fac  # no growth right after a rejection

@@ -54,6 +54,7 @@ def integrate_reference(y0, t_end, p, o, t_out, samples, events, counters, hist,
     def start_record(ts, ys):
         nonlocal n_ev, h_contact
         h_contact = ig.open_record(events[n_ev], ts, ys, p, o)
+        events[n_ev, ig.E_IMPULSE:ig.E_IMPULSE + 3] = np.nan  # solve_ivp gives no stage forces
         n_ev += 1
 
     def end_record(te, ye):

@@ -1,0 +1,55 @@
+"""Load and wear on the riser wall from a run's wall contacts over the metric window
+(docs/model.md §6.2).
+
+Every particle of the solids flow is taken to move as the simulated one (a dilute flow: no
+particle-particle interaction). A solids mass flow Q_s carries N = Q_s/m_p particles a second;
+each spends 1/v_pz,ave seconds in a metre of riser and hits the wall c = (collisions per period)
+f times a second there, so the wall of one metre takes N c / v_pz,ave impacts a second. Each
+impact removes E(U, alpha) m_p of wall (``orelift.physics.erosion``, U the impact speed relative
+to the wall, alpha its angle to the surface); spread over the circumference sector where it hits
+and divided by the wall density, that is a thinning rate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from orelift.physics.erosion import dnv_erosion_ratio
+
+SECONDS_PER_YEAR = 365.25 * 24 * 3600
+WEAR_NAMES = ("impacts_per_metre_per_second", "mean_impact_speed", "mean_impact_angle",
+              "max_thinning_mm_per_year", "mean_thinning_mm_per_year")
+
+
+def wall_wear(case, contacts, vpz_ave: float) -> dict:
+    """Impacts per metre of riser per second, the mean impact speed [m/s] and angle [degree], the
+    thinning rate per circumference sector (``sector_theta`` its centre in degrees, from +x in
+    the riser's frame; ``thinning_mm_per_year``), its largest and its mean over the circumference.
+    ``contacts``: the events table over the window; ``vpz_ave``: the mean lifting velocity [m/s]."""
+    w = case.wear
+    n_sec = w.sectors
+    edges = np.linspace(-180.0, 180.0, n_sec + 1)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    periods = case.run.averaging_periods
+    speed = np.hypot(contacts["impact_normal_speed"].to_numpy(), contacts["impact_tangential_speed"].to_numpy())
+    angle = contacts["impact_angle"].to_numpy()
+    m_p = case.particle.density * math.pi * case.particle.diameter ** 3 / 6
+    particles_per_s = w.solids_flow * 1000.0 / 3600.0 / m_p
+    per_particle = len(contacts) / periods * case.riser.motion.frequency  # impacts a second
+    impacts = particles_per_s * per_particle / vpz_ave if vpz_ave > 0 else math.nan
+    eroded = dnv_erosion_ratio(speed, np.radians(angle), w.erosion_constant, w.velocity_exponent) * m_p
+    sector = np.clip(np.searchsorted(edges, contacts["theta"].to_numpy(), side="right") - 1, 0, n_sec - 1)
+    share = np.bincount(sector, weights=eroded, minlength=n_sec) / max(len(contacts), 1)  # kg per impact
+    area = math.pi * case.riser.diameter / n_sec  # m2 of wall per sector and metre of riser
+    thinning = impacts * share / (w.wall_density * area) * 1e3 * SECONDS_PER_YEAR if len(contacts) else np.zeros(n_sec)
+    return {
+        "impacts_per_metre_per_second": impacts if len(contacts) else 0.0,
+        "mean_impact_speed": float(speed.mean()) if len(contacts) else math.nan,
+        "mean_impact_angle": float(angle.mean()) if len(contacts) else math.nan,
+        "max_thinning_mm_per_year": float(thinning.max()),
+        "mean_thinning_mm_per_year": float(thinning.mean()),
+        "sector_theta": centres,
+        "thinning_mm_per_year": thinning,
+    }
