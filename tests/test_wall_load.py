@@ -88,3 +88,22 @@ def test_wear_rates_follow_the_contacts():
     assert two.wear["max_thinning_mm_per_year"] == pytest.approx(2 * w["max_thinning_mm_per_year"], rel=1e-12)
     none = simulate(load_case(None, {"run.periods": 24})).wear  # the reference case never touches the wall
     assert none["impacts_per_metre_per_second"] == 0.0 and none["max_thinning_mm_per_year"] == 0.0
+
+
+def test_run_reports_the_wall_load_and_the_map_draws(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+    from orelift.plotting import wear_map
+
+    args = ["run", "--set", "riser.motion.frequency=1.5", "--set", "run.periods=24", "--set", "wear.solids_flow=2",
+            "--out", str(tmp_path / "o")]
+    res = CliRunner().invoke(app, args)
+    assert "wall load at 2 t/h of solids:" in " ".join(res.output.split())
+    res = CliRunner().invoke(app, [*args, "--json", "--force"])
+    wear = json.loads(res.output)["wear"]
+    assert wear["impacts_per_metre_per_second"] > 0 and len(wear["thinning_mm_per_year"]) == 36
+    r = simulate(load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 24}))
+    assert len(wear_map(r).axes) == 3
