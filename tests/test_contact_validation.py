@@ -221,3 +221,31 @@ def test_resting_contact_settles_at_the_static_hertz_overlap():
     assert np.isnan(r.events["t_end"].iloc[-1])  # the last contact never ends: the sphere rests
     assert r.timing["steps"] < 20_000
     assert r.events["step_ok"].all()  # the impacts themselves stay resolved at t_c/N
+
+
+def test_drop_command_any_sphere_and_liquid():
+    """orelift drop: the Gondret sphere gives St = 152, the film law's e = 0.97 (1 - 19.75/St)
+    honoured by the rebound, and a first apex of millimetres some 40 ms after the impact; a sphere
+    below the film law's critical Stokes number does not bounce; bad input exits 2."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+
+    args = ["drop", "--diameter", "0.003", "--density", "7800", "--fluid-density", "935", "--viscosity", "0.01"]
+    res = CliRunner().invoke(app, [*args, "--impact-speed", "0.585", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    assert out["stokes_number"] == pytest.approx(152.1)
+    e = 0.97 * (1 - 19.75 / (7800 * 0.003 * out["impact_speed"] / (9 * 0.01)))
+    assert out["restitution_used"] == pytest.approx(e, rel=2e-3)
+    assert out["rebound_speed"] / out["impact_speed"] == pytest.approx(out["restitution_used"], abs=2e-3)
+    assert 5e-3 < out["apex_height"] < 1e-2 and 0.03 < out["apex_time"] < 0.05
+    slow = json.loads(CliRunner().invoke(app, ["drop", "--diameter", "0.003", "--density", "7800", "--fluid-density",
+                                               "935", "--viscosity", "0.1", "--impact-speed", "0.3", "--json"]).output)
+    assert slow["restitution_used"] == 0.0 and slow["apex_height"] is None
+    table = CliRunner().invoke(app, [*args, "--impact-speed", "0.585"])
+    assert "first apex height (mm)" in table.output
+    bad = CliRunner().invoke(app, [*args, "--impact-speed", "-1"])
+    assert bad.exit_code == 2 and "--impact-speed -1: must be > 0" in bad.output

@@ -1,7 +1,8 @@
 """Command line of orelift: ``run`` (one case), ``paper`` (the paper's studies), ``sweep``
 (parameter maps into a Zarr store), ``atlas`` (a sweep that classifies every motion, and its regime
-map), ``bifurcation`` (Poincaré sections against one group), ``validate`` (verification and
-validation checks) and ``config show`` (the full configuration); ``orelift --version``.
+map), ``bifurcation`` (Poincaré sections against one group), ``drop`` (a sphere bouncing on a wall in a
+liquid), ``validate`` (verification and validation checks) and ``config show`` (the full
+configuration); ``orelift --version``.
 
 Bad input ends with one clear message on stderr and exit status 2 (``--debug`` shows the
 traceback); a numerical failure is a status in the output, with exit status 1.
@@ -321,6 +322,43 @@ def bifurcation(
     counts = df.drop_duplicates(groups[over])["regime"].value_counts()
     Console().print(f"{num} cases: " + ", ".join(f"{k} {v}" for k, v in counts.items())
                     + f"; bifurcation.csv and bifurcation.png in {out}/")
+
+
+@app.command()
+def drop(
+    diameter: Annotated[float, typer.Option("--diameter", help="sphere diameter [m]")],
+    density: Annotated[float, typer.Option("--density", help="sphere density [kg/m3]")],
+    fluid_density: Annotated[float, typer.Option("--fluid-density", help="liquid density [kg/m3]")],
+    viscosity: Annotated[float, typer.Option("--viscosity", help="liquid dynamic viscosity [Pa s]")],
+    impact_speed: Annotated[float, typer.Option("--impact-speed", help="approach speed [m/s]")],
+    set_: SetOpt = None,
+    json_out: Annotated[bool, typer.Option("--json", help="print the result as one JSON object")] = False,
+    debug: DebugOpt = False,
+):
+    """A sphere dropped onto a plane wall in a liquid (the Gondret validation's model, for any
+    sphere and liquid): Stokes number, impact and rebound speed, the restitution used, first apex."""
+    from orelift.drop import drop as run_drop
+
+    if not impact_speed > 0:
+        _fail(f"--impact-speed {impact_speed:g}: must be > 0 (towards the wall)", debug)
+    try:
+        out = run_drop(diameter, density, fluid_density, viscosity, impact_speed, parse_sets(set_ or []))
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    if json_out:
+        sys.stdout.write(json.dumps({k: None if isinstance(v, float) and v != v else v for k, v in out.items()}) + "\n")
+        return
+    table = Table(title=f"drop: d = {diameter:g} m, rho_p = {density:g}, rho_f = {fluid_density:g}, mu = {viscosity:g} Pa s")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [("status", out["status"]), ("Stokes number rho_p d v/(9 mu)", f"{out['stokes_number']:.4g}"),
+            ("impact speed (m/s)", f"{out['impact_speed']:.4g}"), ("rebound speed (m/s)", f"{out['rebound_speed']:.4g}"),
+            ("restitution used (wet law)", f"{out['restitution_used']:.4g}"),
+            ("first apex height (mm)", f"{out['apex_height'] * 1e3:.4g}"),
+            ("first apex time after impact (ms)", f"{out['apex_time'] * 1e3:.4g}")]
+    for row in rows:
+        table.add_row(*row)
+    Console().print(table)
 
 
 @app.command()
