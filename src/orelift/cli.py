@@ -338,6 +338,7 @@ def drop(
     """A sphere dropped onto a plane wall in a liquid (the Gondret validation's model, for any
     sphere and liquid): Stokes number, impact and rebound speed, the restitution used, first apex."""
     from orelift.drop import drop as run_drop
+    from orelift.result import json_ready
 
     if not impact_speed > 0:
         _fail(f"--impact-speed {impact_speed:g}: must be > 0 (towards the wall)", debug)
@@ -346,7 +347,7 @@ def drop(
     except ConfigError as exc:
         _fail(str(exc), debug)
     if json_out:
-        sys.stdout.write(json.dumps({k: None if isinstance(v, float) and v != v else v for k, v in out.items()}) + "\n")
+        sys.stdout.write(json.dumps(json_ready(out)) + "\n")
         return
     table = Table(title=f"drop: d = {diameter:g} m, rho_p = {density:g}, rho_f = {fluid_density:g}, mu = {viscosity:g} Pa s")
     table.add_column("quantity")

@@ -186,8 +186,8 @@ class Result:
             "timing": self.timing,
             "warnings": self.warnings,
             "failure": self.failure,
-            "regime": _json_ready(self.regime.to_dict()) if self.regime else None,
-            "wear": _json_ready(self.wear) if self.wear else None,
+            "regime": json_ready(self.regime.to_dict()) if self.regime else None,
+            "wear": json_ready(self.wear) if self.wear else None,
             "orelift_version": __version__,
         }
 
@@ -199,7 +199,7 @@ class Result:
         write_atomic(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
 
-def _json_ready(record: dict) -> dict:
+def json_ready(record: dict) -> dict:
     """Arrays as lists and NaN as None (JSON has no NaN)."""
     out = {}
     for k, v in record.items():
