@@ -32,6 +32,7 @@ def test_atlas_needs_its_axes(tmp_path):
     spec.write_text('[base]\n"run.periods" = 4\n[axes]\n"particle.density" = [2000.0]\n')
     res = runner.invoke(app, ["atlas", str(spec), "--out", str(tmp_path / "a.zarr")])
     assert res.exit_code == 2 and "the atlas needs the sweep axis 'f_star'" in res.output
+    assert not (tmp_path / "a.zarr").exists()  # refused before anything ran
 
 
 def test_bifurcation_writes_the_section_table_and_figure(tmp_path):

@@ -268,10 +268,16 @@ def atlas(
     from orelift.result import write_atomic
     from orelift.studies import S1_AMPLITUDES
 
-    ds = _run_sweep(spec, out, workers, scheduler, resume, debug, lyapunov=True)
-    missing = [a for a in ("f_star", "a_star", *([panel] if panel else [])) if a not in ds]
+    from orelift import sweep as sw
+
+    try:
+        axes = sw.load_spec(spec).axes
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    missing = [a for a in ("f_star", "a_star", *([panel] if panel else [])) if a not in axes]
     if missing:
         _fail(f"{spec}: the atlas needs the sweep axis '{missing[0]}'", debug)
+    ds = _run_sweep(spec, out, workers, scheduler, resume, debug, lyapunov=True)
     fig, _ = atlas_figure(ds, panel=panel, table1=S1_AMPLITUDES)
     figure = out.with_name(out.stem + "_regimes.png")
     write_atomic(figure, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
