@@ -19,8 +19,7 @@ from orelift.analysis.wear import wall_wear
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.integrator import (
-    E_DASHPOT, E_T_END, E_T_HERTZ, E_T_START, E_VN_IN, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS,
-    integrate,
+    E_DASHPOT, E_T_END, E_T_START, E_Y_END, E_Y_START, N_COUNTERS, N_EVENT_FIELDS, integrate,
 )
 from orelift.core.params import N_SAMPLE, N_STATE, history_table, initial_state, pack, riser_motion
 from orelift.core.rhs import force_history, overlap
@@ -129,8 +128,9 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
     mot = case.riser.motion
     riser = np.column_stack(riser_motion(case, t))  # x_c, y_c, u_cx, u_cy, a_cx, a_cy
 
-    metrics, drift, transient, regime = None, math.nan, None, None
+    metrics, drift, transient, regime, wear = None, math.nan, None, None, None
     section = section_points(prep, samples, done)
+    table = events_table(case, events)
     name = status.NAMES[int(code)]
     if code == status.OK and case.domain == "riser":  # the metrics (30)-(34) are the riser's
         series = Series(t=t, x_rel=states[:, 0] - riser[:, 0], vx_rel=states[:, 3] - riser[:, 2],
@@ -144,7 +144,9 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
                                           case.riser.diameter, case.run.settle_tolerance)
         if drift > case.run.settle_tolerance:
             name = status.NAMES[status.NOT_SETTLED]
-        regime = window_regime(case, section, events)
+        window = table[table["t_start"].to_numpy() >= case.window_start]
+        regime = window_regime(case, section, window)
+        wear = wall_wear(case, window, metrics["vpz_ave_over_U"] * case.riser.axial_velocity)
 
     timing = {
         "backend": backend,
@@ -154,11 +156,6 @@ def finish(prep: Prepared, code, n_ev, t_final, samples, events, counters, wall,
         "rhs_evaluations": int(counters[2]),
         "contact_steps": int(counters[3]),
     }
-    table = events_table(case, events)
-    wear = None
-    if metrics is not None:
-        window = table[table["t_start"].to_numpy() >= case.window_start]
-        wear = wall_wear(case, window, metrics["vpz_ave_over_U"] * case.riser.axial_velocity)
     ds = None
     if keep_series:
         dashpot = contact_dashpot(t, events)
@@ -185,17 +182,14 @@ def section_points(prep: Prepared, samples: np.ndarray, done: np.ndarray) -> np.
     return np.column_stack([t, y[:, 0] - xc, y[:, 1] - yc, y[:, 2], y[:, 3] - ucx, y[:, 4] - ucy, y[:, 5]])
 
 
-def window_regime(case: Case, section: np.ndarray, events: np.ndarray) -> Regime:
+def window_regime(case: Case, section: np.ndarray, window) -> Regime:
     """``orelift.analysis.regime.classify`` over the averaging window: its section points and its
-    wall contacts."""
+    wall contacts (``window``: the events table over it)."""
     t0 = case.window_start
     pts = scaled_section(section[section[:, 0] >= t0], case.riser.diameter, case.riser.axial_velocity)
-    ev = events[events[:, E_T_START] >= t0]
-    xc = riser_motion(case, ev[:, E_T_START])[0]
-    mot = case.riser.motion
-    contacts = {"phase": np.mod(mot.frequency * ev[:, E_T_START] + mot.phase / (2 * math.pi), 1.0),
-                "side": ev[:, E_Y_START] - xc, "speed": ev[:, E_VN_IN], "duration": ev[:, E_T_END] - ev[:, E_T_START],
-                "hertz_time": ev[:, E_T_HERTZ], "window_s": case.duration - t0}
+    contacts = {"phase": window["phase"].to_numpy(), "side": np.cos(np.radians(window["theta"].to_numpy())),
+                "speed": window["impact_normal_speed"].to_numpy(), "duration": window["duration"].to_numpy(),
+                "hertz_time": window["hertz_time"].to_numpy(), "window_s": case.duration - t0}
     return classify(pts, contacts, case.run.averaging_periods)
 
 
