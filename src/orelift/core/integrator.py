@@ -240,6 +240,13 @@ def close_record(ev, te, ye, p, o, motion):
         ev[E_W_END:E_W_END + 3] = ye[N_STATE:N_STATE + 3]
 
 
+# the stepper's scalar state between calls of ``advance`` (one float64 row per particle)
+(
+    ST_T, ST_H, ST_H_CONTACT, ST_IN_PHASE, ST_TOUCHING, ST_N_EV, ST_I_OUT, ST_D_CUR, ST_FLUID_AT_T, ST_CODE,
+) = range(10)
+N_ST = 10
+
+
 @kernel
 def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_final):
     """Integrate from t = 0 to t_end; dense-output samples (state and history force) at ``t_out``
@@ -247,51 +254,33 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     the run) into ``y_final``. ``hist`` is the history-force mode table (empty without it).
     Returns (status code, number of events, final time).
 
-    The working arrays are allocated here and held through the run, so that ``_run`` works
+    The working arrays are allocated here and held through the run, so that ``advance`` works
     on views of them without reference counts (``orelift.core.borrowed``)."""
     n = y0.shape[0]  # N_STATE, or N_STATE_SPIN with rotation
-    return _run(
-        y0, t_end, p.copy(), o, motion, t_out, samples, events, counters, hist.copy(), y_final,
-        np.zeros((6, n)), np.zeros((7, n)), np.zeros((N_TERMS, 3)), np.zeros(N_HS),
-    )
+    p, hist = p.copy(), hist.copy()  # the wet model resets the dashpot, the history modes advance
+    work, k, terms, hs, st = np.zeros((6, n)), np.zeros((7, n)), np.zeros((N_TERMS, 3)), np.zeros(N_HS), np.zeros(N_ST)
+    for c in range(counters.shape[0]):
+        counters[c] = 0
+    start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    advance(t_end, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    code = int(st[ST_CODE])
+    y_final[:] = work[1] if code == status.NON_FINITE or code == status.WALL_PENETRATION else work[0]
+    return code, int(st[ST_N_EV]), st[ST_T]
 
 
 @kernel
-def _run(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_final, work, k, terms, hs):
-    """The body of ``integrate``. ``p`` and ``hist`` are its copies: the wet contact model
-    resets the dashpot constant at each impact and the history modes advance with every accepted
-    step. ``work`` holds the state, the trial state, the stage state, a dense-output buffer, a
-    scratch derivative and the contact load of the step (``_dopri_step``)."""
-    n = y0.shape[0]
-    p, o, motion, t_out, samples, events = borrowed(p), borrowed(o), borrowed(motion), borrowed(t_out), borrowed(samples), borrowed(events)
-    counters, hist, k, terms, hs = borrowed(counters), borrowed(hist), borrowed(k), borrowed(terms), borrowed(hs)
-    work = borrowed(work)
-    y, ynew, ystage, buf, buf2, load = work[0], work[1], work[2], work[3], work[4], work[5]
+def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
+    """The stepper's state ``st`` and working arrays at t = 0 from the state ``y0``. ``work``
+    holds the state, the trial state, the stage state, a dense-output buffer, a scratch
+    derivative and the contact load of the step (``_dopri_step``)."""
+    y, buf2, load = work[0], work[4], work[5]
     y[:] = y0
-    rtol, atol = p[P_RTOL], p[P_ATOL]
-    h_free = p[P_H_FREE]
-    margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself
-    fixed = o[O_FIXED_CONTACT_STEP] == 1
-    contact_on = o[O_CONTACT] == 1
-    max_steps = o[O_MAX_STEPS]
-    hold = o[O_HOLD_FLUID] == 1  # fluid forces held through the stages of a contact step
-    fluid_at_t = True  # the fluid rows of ``terms`` are those at (t, y)
-    period = 1.0 / p[P_FREQ]
-    for c in range(counters.shape[0]):
-        counters[c] = 0
-
     t = 0.0
-    h = min(h_free, 1e-3 * period)
-    h_contact = h_free
-    in_phase = False  # fine stepping near / in contact
-    touching = False  # overlap > 0 (an open event record)
+    in_phase = touching = False  # fine stepping near / in contact; overlap > 0 (an open record)
     n_ev = 0
-    i_out = 0
-    code = status.OK
-    rejected = False
-    h_rejected = err_rejected = 0.0  # the last rejected trial
+    h_contact = p[P_H_FREE]
     d_cur = overlap(t, y, p, o, motion)
-    if contact_on and d_cur + margin >= 0.0:  # released on (or in) the wall: no crossing to find
+    if o[O_CONTACT] == 1 and d_cur + p[P_CONTACT_MARGIN] >= 0.0:  # released on (or in) the wall
         in_phase = True
         if d_cur >= 0.0 and events.shape[0] > 0:
             h_contact = open_record(events[0], t, y, p, o, motion)
@@ -306,11 +295,57 @@ def _run(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_fina
     load[0:3] = terms[T_CONTACT]
     _, g0 = slip_and_rate(t, y, k[0], p, o, motion)
     hs[HS_G:HS_G + 3] = g0
+    i_out = 0
     while i_out < t_out.shape[0] and t_out[i_out] <= t:
         _sample(t, y, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
         i_out += 1
+    st[ST_T] = t
+    st[ST_H] = min(p[P_H_FREE], 1e-3 * (1.0 / p[P_FREQ]))
+    st[ST_H_CONTACT] = h_contact
+    st[ST_IN_PHASE] = in_phase
+    st[ST_TOUCHING] = touching
+    st[ST_N_EV] = n_ev
+    st[ST_I_OUT] = i_out
+    st[ST_D_CUR] = d_cur
+    st[ST_FLUID_AT_T] = True  # the fluid rows of ``terms`` are those at (t, y)
+    st[ST_CODE] = status.OK
 
-    while t < t_end:
+
+@kernel
+def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
+    """Step from the stepper's state ``st`` (``start``) until t = t_stop, the last step
+    cut to end there (a step cut so keeps the length it had for the next call); stops early at a
+    failure (``st[ST_CODE]``). ``p`` and ``hist`` are the stepper's own copies (the wet contact
+    model resets the dashpot constant at each impact, the history modes advance with every
+    accepted step)."""
+    n = work.shape[1]
+    p, o, motion, t_out, samples, events = borrowed(p), borrowed(o), borrowed(motion), borrowed(t_out), borrowed(samples), borrowed(events)
+    counters, hist, k, terms, hs = borrowed(counters), borrowed(hist), borrowed(k), borrowed(terms), borrowed(hs)
+    work = borrowed(work)
+    y, ynew, ystage, buf, buf2, load = work[0], work[1], work[2], work[3], work[4], work[5]
+    rtol, atol = p[P_RTOL], p[P_ATOL]
+    h_free = p[P_H_FREE]
+    margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself
+    fixed = o[O_FIXED_CONTACT_STEP] == 1
+    contact_on = o[O_CONTACT] == 1
+    max_steps = o[O_MAX_STEPS]
+    hold = o[O_HOLD_FLUID] == 1  # fluid forces held through the stages of a contact step
+
+    t = st[ST_T]
+    h = st[ST_H]
+    h_contact = st[ST_H_CONTACT]
+    in_phase = st[ST_IN_PHASE] != 0.0
+    touching = st[ST_TOUCHING] != 0.0
+    n_ev = int(st[ST_N_EV])
+    i_out = int(st[ST_I_OUT])
+    d_cur = st[ST_D_CUR]
+    fluid_at_t = st[ST_FLUID_AT_T] != 0.0
+    code = int(st[ST_CODE])
+    rejected = False
+    h_rejected = err_rejected = 0.0  # the last rejected trial
+    h_uncut = h  # the step before the cut at t_stop
+
+    while t < t_stop and code == status.OK:
         if counters[C_STEPS] >= max_steps:
             code = status.MAX_STEPS
             break
@@ -322,7 +357,8 @@ def _run(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_fina
             h = min(h, h_contact)
         else:
             h = min(h, h_free)
-        h = min(h, t_end - t)
+        h_uncut = h
+        h = min(h, t_stop - t)
         if hold and in_phase and not fluid_at_t:
             force_terms(t, y, p, o, motion, in_phase, terms, buf2, hist, hs)
             counters[C_RHS] += 1
@@ -464,5 +500,15 @@ def _run(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_fina
             w_new, g_new = slip_and_rate(t, y, k[0], p, o, motion)
             commit(hist, hs, t, w_new, g_new, p[P_RE_PER_SLIP], p[P_MA_UNIT])
 
-    y_final[:] = ynew if code == status.NON_FINITE or code == status.WALL_PENETRATION else y
-    return code, n_ev, t
+    if t >= t_stop and h < h_uncut:  # the cut step: the next call goes on at the length before it
+        h = h_uncut
+    st[ST_T] = t
+    st[ST_H] = h
+    st[ST_H_CONTACT] = h_contact
+    st[ST_IN_PHASE] = in_phase
+    st[ST_TOUCHING] = touching
+    st[ST_N_EV] = n_ev
+    st[ST_I_OUT] = i_out
+    st[ST_D_CUR] = d_cur
+    st[ST_FLUID_AT_T] = fluid_at_t
+    st[ST_CODE] = code
