@@ -144,12 +144,16 @@ def run(
     force: Annotated[bool, typer.Option("--force", help="overwrite results already in --out")] = False,
     debug: DebugOpt = False,
 ):
-    """Run one case: metrics table, result.nc, summary.json and a time-history figure in --out."""
+    """Run one case: metrics table, result.nc, summary.json and a time-history figure in --out; a
+    swarm (swarm.count or swarm.concentration above one particle): swarm.zarr, summary.json and
+    its figures."""
     from orelift.plotting import time_histories
     from orelift.result import write_atomic
     from orelift.simulate import simulate
 
     case = _case(config, set_, debug)
+    if case.is_swarm:
+        return _run_swarm(case, out, json_out, force, debug)
     target = out / "result.nc"
     _refuse_earlier_results(target, force, debug)
     result = simulate(case)
@@ -165,6 +169,110 @@ def run(
         _print_table(result, out)
     if not result.ok and result.status != "not_settled":
         raise typer.Exit(1)
+
+
+def _run_swarm(case, out: Path, json_out: bool, force: bool, debug: bool) -> None:
+    from orelift.result import write_atomic
+    from orelift.swarm import figures
+    from orelift.swarm.simulate import simulate_swarm
+
+    _refuse_earlier_results(out / "swarm.zarr", force, debug)
+    try:
+        result = simulate_swarm(case)
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    summary = result.summary()
+    result.save(out / "swarm.zarr")
+    write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
+    pictures = [("swarm_snapshot.png", figures.snapshot(result.dataset, case.riser.diameter / 2, case.swarm.length)),
+                ("swarm_impacts.png", figures.impact_statistics(result.wall_contacts, result.pair_contacts))]
+    if result.profile is not None:
+        pictures.append(("swarm_concentration.png", figures.concentration_profile(result.profile)))
+    for name, fig in pictures:
+        write_atomic(out / name, lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
+    if json_out:
+        sys.stdout.write(json.dumps({k: summary[k] for k in ("status", "particles", "metrics", "config", "timing",
+                                                              "explanation")}) + "\n")
+    else:
+        _print_swarm(result, out)
+    if not result.ok:
+        raise typer.Exit(1)
+
+
+SWARM_LABELS = {
+    "solids_fraction": "solids fraction of the section [-]",
+    "transport_velocity_over_U": "mean solids velocity / U (transport velocity)",
+    "solids_flux": "solids flux [kg/(m2 s)]",
+    "wall_collisions_per_particle_per_period": "wall collisions per particle per period",
+    "pair_collisions_per_particle_per_period": "pair collisions per particle per period",
+}
+
+
+def _print_swarm(result, out_dir: Path) -> None:
+    console = Console()
+    c, m = result.case, result.metrics or {}
+    console.print(f"swarm: {result.dataset.sizes['particle']} particles in a {c.swarm.length:g} m section, "
+                  f"f*D/U = {c.f_star:.4g}, A/D = {c.a_star:.4g}; status [bold]{result.status}[/] ({result.explanation})")
+    table = Table(title=f"ensemble over the last {c.run.averaging_periods} periods")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    for key, label in SWARM_LABELS.items():
+        v = m.get(key)
+        table.add_row(label, "-" if v is None else f"{v:.5g}")
+    for key, label in (("wall_impact_speed", "wall impact speed [m/s]"), ("pair_impact_speed", "pair impact speed [m/s]")):
+        v = m.get(key)
+        table.add_row(label + " mean (p5-p95)", "-" if not v else f"{v['mean']:.4g} ({v['p5']:.3g}-{v['p95']:.3g})")
+    for key, v in (m.get("per_particle") or {}).items():
+        table.add_row(METRIC_LABELS[key].split("  ")[0] + " mean (p5-p95)", f"{v['mean']:.4g} ({v['p5']:.3g}-{v['p95']:.3g})")
+    console.print(table)
+    tm = result.timing
+    console.print(f"{tm['particle_steps']} particle-steps, {tm['wall_contacts']} wall and {tm['pair_contacts']} pair "
+                  f"contacts, {tm['macro_steps']} macro steps, integration {tm['integrate_s']:.3f} s")
+    for w in result.warnings:
+        err.print(f"warning: {w}", markup=False)
+    console.print(f"results in {out_dir}/: swarm.zarr, summary.json, swarm_*.png")
+
+
+@app.command()
+def animate(
+    result: Annotated[Path, typer.Argument(help="a swarm.zarr written by orelift run")],
+    out: Annotated[Optional[Path], typer.Option("--out", help="GIF or .mp4 file (default: beside the store)")] = None,
+    fps: Annotated[int, typer.Option("--fps", min=1, help="frames per second")] = 20,
+    seconds: Annotated[float, typer.Option("--seconds", min=0.1, help="length of the animation [s]")] = 10.0,
+    force: Annotated[bool, typer.Option("--force", help="overwrite the file")] = False,
+    debug: DebugOpt = False,
+):
+    """Animate a swarm in the riser frame (side view and cross-section, particles to scale)."""
+    from rich.progress import Progress
+
+    from orelift.result import write_atomic
+    from orelift.swarm import figures
+    from orelift.swarm.result import open_swarm
+
+    if not (result / "zarr.json").exists():
+        _fail(f"{result}: not a swarm store (a swarm.zarr folder written by orelift run)", debug)
+    target = out or result.with_suffix(".gif")
+    if target.suffix not in (".gif", ".mp4"):
+        _fail(f"--out {target}: the animation is a .gif or an .mp4 file", debug)
+    if target.exists() and not force:
+        _fail(f"--out {target}: exists; pass --force to overwrite", debug)
+    ds, summary = open_swarm(result)
+    cfg = summary["config"]
+    ds = ds.isel(time=figures.frames_for(ds, seconds, fps)).load()
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task("frames", total=ds.sizes["time"])
+
+        def write(tmp):  # the writers pick the format from the file name's suffix
+            staged = Path(tmp).with_suffix(target.suffix)
+            try:
+                figures.animate(ds, cfg["riser"]["diameter"] / 2, cfg["swarm"]["length"], staged, fps,
+                                lambda i, n: bar.update(task, completed=i))
+                staged.replace(tmp)
+            finally:
+                staged.unlink(missing_ok=True)
+
+        write_atomic(target, write)
+    Console().print(f"animation in {target}")
 
 
 @app.command()

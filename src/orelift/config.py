@@ -301,6 +301,66 @@ class Run(_Section):
     )
 
 
+class Distribution(_Section):
+    """A property of the swarm's particles: the case's particle value for all (``fixed``), or
+    drawn from a distribution, truncated to the values that fit (docs/model.md §7)."""
+
+    distribution: Literal["fixed", "uniform", "normal", "lognormal", "list"] = Field(
+        "fixed", description="'fixed': the particle section's value; 'uniform' on [low, high]; 'normal' "
+        "(mean: the particle's value, std); 'lognormal' (median: the particle's value, sigma of its log); "
+        "'list': the values given, repeated in turn",
+    )
+    low: Positive | None = Field(None, description="'uniform': lower bound")
+    high: Positive | None = Field(None, description="'uniform': upper bound")
+    std: Positive | None = Field(None, description="'normal': standard deviation")
+    sigma: Positive | None = Field(None, description="'lognormal': standard deviation of the natural log [-]")
+    values: list[Positive] = Field(default_factory=list, description="'list': the values")
+
+    @model_validator(mode="after")
+    def _parameters(self) -> "Distribution":
+        needed = {"uniform": ("low", "high"), "normal": ("std",), "lognormal": ("sigma",)}.get(self.distribution, ())
+        for key in needed:
+            if getattr(self, key) is None:
+                raise ValueError(f"{key} is required for distribution = '{self.distribution}'")
+        if self.distribution == "uniform" and not self.low < self.high:
+            raise ValueError(f"low = {self.low:g} must be below high = {self.high:g}")
+        if self.distribution == "list" and not self.values:
+            raise ValueError("values must list at least one value for distribution = 'list'")
+        return self
+
+
+class Swarm(_Section):
+    """Many particles in a periodic section of the riser (docs/model.md §7): their number, sizes,
+    densities, the suspension's effect on the fluid forces, and the macro step."""
+
+    count: Annotated[int, Field(ge=1)] | None = Field(
+        None, description="number of particles (default 1, the single-particle case; or from swarm.concentration)")
+    concentration: Annotated[float, Field(gt=0, le=0.35, allow_inf_nan=False)] | None = Field(
+        None, description="solids volume fraction of the section, giving the count [-] (random placement "
+        "jams near 0.38: at most 0.35)")
+    length: Positive = Field(1.0, description="length L of the section, periodic in z [m]")
+    seed: Annotated[int, Field(ge=0)] = Field(0, description="seed of the sizes, densities and positions")
+    size: Distribution = Field(default_factory=Distribution, description="particle diameters [m]")
+    density: Distribution = Field(default_factory=Distribution, description="particle densities [kg/m^3]")
+    voidage_drag: Literal["none", "di_felice1994", "richardson_zaki1954"] = Field(
+        "di_felice1994", description="drag correction for the local solids fraction (none: isolated particles)")
+    buoyancy: Literal["mixture", "fluid"] = Field(
+        "mixture", description="hydrostatic gradient buoying the particles: the local mixture's (a fluid momentum "
+        "balance, consistent with the suspension drag) or the pure fluid's")
+    fraction_slab: Positive | None = Field(
+        None, description="length of the axial slabs the local solids fraction is averaged over [m] (default: "
+        "the larger of 2 D and 8 d_max)")
+    macro_step: Positive | None = Field(
+        None, description="largest macro step [s] (default: 1/50 of the metric period)")
+    skin: Annotated[float, Field(gt=0, le=0.5, allow_inf_nan=False)] = Field(
+        0.2, description="largest neighbour skin as a fraction of the smallest diameter; it bounds the macro step [-]")
+    max_group: Annotated[int, Field(ge=2)] = Field(
+        8, description="the macro step is shortened while a group of particles that may touch within it is larger "
+        "(down to 1/64 of swarm.macro_step) [-]")
+    samples_per_period: Annotated[int, Field(ge=8)] = Field(
+        40, description="trajectory samples per period stored for a swarm [-]")
+
+
 class Case(_Section):
     """One complete simulation case."""
 
@@ -320,6 +380,7 @@ class Case(_Section):
     solver: Solver = Field(default_factory=Solver)
     run: Run = Field(default_factory=Run)
     wear: Wear = Field(default_factory=Wear)
+    swarm: Swarm = Field(default_factory=Swarm)
 
     @model_validator(mode="after")
     def _geometry(self) -> "Case":
@@ -350,7 +411,8 @@ class Case(_Section):
                 f"contact.roughness = {self.contact.roughness:g} m must be smaller than the particle radius "
                 f"d/2 = {d / 2:g} m (the lubrication film spans h_r < h < d/2)"
             )
-        if self.domain == "riser" and self.riser.axial_velocity <= 0:
+        self._swarm_rules()
+        if self.domain == "riser" and self.riser.axial_velocity <= 0 and not self.is_swarm:
             raise ValueError(
                 f"riser.axial_velocity = {self.riser.axial_velocity:g} m/s must be > 0 in the riser domain"
             )
@@ -377,6 +439,41 @@ class Case(_Section):
                 f"of {self.duration / self.period:g} periods (run.periods or run.duration)"
             )
         return self
+
+    @property
+    def is_swarm(self) -> bool:
+        """The swarm section asks for more than one particle."""
+        sw = self.swarm
+        return sw.concentration is not None or (sw.count or 1) > 1
+
+    def _swarm_rules(self) -> None:
+        """What a swarm needs: a riser, the adaptive contact stepping, no history force or spin (not
+        yet in the swarm's cluster integration), one of count and concentration, a section long
+        enough for the neighbour search's nearest image, and property ranges that fit the pipe."""
+        sw = self.swarm
+        if sw.count is not None and sw.concentration is not None:
+            raise ValueError(f"swarm.count = {sw.count} and swarm.concentration = {sw.concentration:g}: give one of them")
+        if not self.is_swarm:
+            return
+        for key, bad, why in (
+            ("domain", self.domain != "riser", "a swarm moves in the riser"),
+            ("solver.mode", self.solver.mode != "adaptive", "a swarm's contacts are stepped adaptively"),
+            ("forces.history", self.forces.history, "the history force is not in the swarm's cluster integration"),
+            ("forces.rotation", self.forces.rotation, "spin is not in the swarm's cluster integration"),
+            ("solver.contact_fluid_forces", self.solver.contact_fluid_forces != "every_stage",
+             "the swarm's clusters evaluate the fluid at every stage"),
+        ):
+            if bad:
+                raise ValueError(f"{key} = {_value(self, key)!r} cannot be used with a swarm ({why})")
+        D = self.riser.diameter
+        for name, dist in (("size", sw.size), ("density", sw.density)):
+            hi = max(dist.values) if dist.distribution == "list" else dist.high
+            if name == "size" and hi is not None and hi >= D:
+                raise ValueError(f"swarm.size: diameter {hi:g} m does not fit the pipe (d < riser.diameter = {D:g} m)")
+        d_max = swarm_size_bound(self)
+        if sw.length < 3.0 * d_max:
+            raise ValueError(f"swarm.length = {sw.length:g} m must be at least 3 d_max = {3 * d_max:g} m "
+                             "(the neighbour search's nearest periodic image)")
 
     def _motion_data(self) -> None:
         """A tabulated or modal motion names its files and leaves the sinusoid keys at their defaults; its table is
@@ -472,6 +569,26 @@ class Case(_Section):
         """Start of the metric window [s]: run.averaging_periods periods before the end (less a
         rounding margin, so that a sample at the start belongs to the window)."""
         return self.duration - self.run.averaging_periods * self.period * (1 + 1e-12)
+
+
+def swarm_size_bound(case: Case) -> float:
+    """The largest diameter the swarm may hold: the list's or uniform's top, else (normal and
+    log-normal draws are truncated there) just below the pipe's diameter."""
+    dist = case.swarm.size
+    if dist.distribution == "fixed":
+        return case.particle.diameter
+    if dist.distribution == "list":
+        return max(dist.values)
+    if dist.distribution == "uniform":
+        return dist.high
+    return min(0.999 * case.riser.diameter, case.swarm.length / 3.0)
+
+
+def _value(case: Case, key: str):
+    obj = case
+    for part in key.split("."):
+        obj = getattr(obj, part)
+    return obj
 
 
 # ---------------------------------------------------------------------------------------------

@@ -112,6 +112,21 @@ def _error_norm(err, y, ynew, rtol, atol):
 
 
 @kernel
+def _motion_error_norm(err, y, ynew, rtol, atol):
+    """``_error_norm`` without the tangential spring (components 6-8): in a sustained contact the
+    spring sits at its Coulomb limit, whose projection is not smooth, and its nanometre size
+    against atol would hold the step far below what the motion needs."""
+    acc = 0.0
+    n = y.shape[0]
+    for i in range(n):
+        if 6 <= i < 9:
+            continue
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        acc += (err[i] / sc) ** 2
+    return math.sqrt(acc / (n - 3))
+
+
+@kernel
 def _gap(t, y, p, o, motion, offset):
     return overlap(t, y, p, o, motion) + offset
 
@@ -365,7 +380,10 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         _dopri_step(t, y, h, k, p, o, motion, in_phase, terms, ystage, ynew, hist, hs, load, hold)
         fluid_at_t = False  # stage 6 left them at t + h
         counters[C_RHS] += 6
-        err = _error_norm(ystage, y, ynew, rtol, atol)
+        if touching and not impact:
+            err = _motion_error_norm(ystage, y, ynew, rtol, atol)
+        else:
+            err = _error_norm(ystage, y, ynew, rtol, atol)
         has_nan = False
         for i in range(n):
             if math.isnan(ynew[i]):

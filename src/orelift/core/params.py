@@ -30,8 +30,12 @@ GRAVITY = 9.81
     P_KN, P_KT0, P_CN, P_CT, P_M_DAMP, P_MU_C, P_G, P_E_EQ,
     P_RTOL, P_ATOL, P_H_FREE, P_CONTACT_STEPS, P_H_CONTACT_FIXED, P_CONTACT_MARGIN, P_MAX_OVERLAP,
     P_K, P_KF1, P_KF2, P_E_DRY, P_T_FLOOR, P_ST_CRIT, P_RE_PER_SLIP, P_MA_UNIT, P_MU_R,
-) = range(33)
-N_PARAMS = 33
+    P_VOIDAGE, P_CHI, P_RHO_BUOY,
+) = range(36)
+N_PARAMS = 36
+# P_VOIDAGE: the fluid's volume fraction around the particle (1 alone; the swarm sets it);
+# P_CHI: the fixed voidage exponent of the Richardson-Zaki drag; P_RHO_BUOY: the density whose
+# hydrostatic gradient buoys the particle (rho_f, or the mixture's in a swarm)
 # the axis motion travels beside p as its own array (``motion_array``), of a rank per kind
 N_SINUSOIDS = 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 
@@ -39,9 +43,9 @@ N_SINUSOIDS = 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 (
     O_DRAG_LAW, O_PROFILE, O_DRAG, O_LIFT, O_ADDED_MASS, O_AM_PATH, O_PRESSURE,
     O_GRAVITY, O_CONTACT, O_CLIPPED, O_FIXED_CONTACT_STEP, O_MAX_STEPS, O_DOMAIN, O_WET,
-    O_HISTORY, O_CH_LAW, O_IMPULSIVE, O_ROTATION, O_SPIN_LIFT, O_SPIN_LIFT_LAW, O_HOLD_FLUID,
-) = range(21)
-N_OPTIONS = 21
+    O_HISTORY, O_CH_LAW, O_IMPULSIVE, O_ROTATION, O_SPIN_LIFT, O_SPIN_LIFT_LAW, O_HOLD_FLUID, O_VOIDAGE,
+) = range(22)
+N_OPTIONS = 22
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
@@ -157,6 +161,8 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     # the impulsive initial-slip term w(0)/sqrt(t) is evaluated no closer to t = 0 than 1e-12 t_p,
     # which changes the velocity by about (c/sqrt(pi)) 1e-6 of the initial slip
     p[P_T_FLOOR] = 1e-12 * pt.density * pt.diameter ** 2 / (18.0 * fl.viscosity)
+    p[P_VOIDAGE] = 1.0
+    p[P_RHO_BUOY] = fl.density
 
     o = np.zeros(N_OPTIONS, dtype=np.int64)
     o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]

@@ -9,7 +9,7 @@ import numpy as np
 from orelift._jit import kernel
 from orelift.core.params import (
     CH_MICHAELIDES_ROIG, N_STATE, N_STATE_SPIN, N_TERMS, O_ADDED_MASS, O_AM_PATH, O_CH_LAW, O_CLIPPED, O_CONTACT, O_DRAG,
-    O_DRAG_LAW, O_GRAVITY, O_HISTORY, O_LIFT, O_PRESSURE, O_ROTATION, O_SPIN_LIFT, O_SPIN_LIFT_LAW, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
+    O_DRAG_LAW, O_GRAVITY, O_VOIDAGE, P_CHI, P_RHO_BUOY, P_VOIDAGE, O_HISTORY, O_LIFT, O_PRESSURE, O_ROTATION, O_SPIN_LIFT, O_SPIN_LIFT_LAW, P_CN, P_CT, P_DP, P_G, P_K, P_KF1, P_KF2,
     P_KN, P_KT0, P_M_DAMP, P_MA_UNIT, P_MU_C, P_MU_F, P_MU_R, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_T_FLOOR, T_ADDED_MASS, T_CONTACT, T_DRAG,
     T_GRAVITY, T_HISTORY, T_LIFT, T_PRESSURE, T_SPIN_LIFT, S_HISTORY, S_SPIN,
 )
@@ -20,6 +20,7 @@ from orelift.physics.history import (
     HS_G, HS_W0, N_HS, history_integral, mei_adrian_beta, mei_adrian_kernel, michaelides_roig,
 )
 from orelift.physics.lift import saffman_mei_coefficient
+from orelift.physics.voidage import VOIDAGE_DI_FELICE, VOIDAGE_NONE, di_felice_exponent
 from orelift.physics.rotation import SPHERE_INERTIA, fluid_torque, rolling_torque, spin_lift
 
 
@@ -69,8 +70,15 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
         re_s = abs(g) * r * (rho * dp * dp / mu)
 
         terms[:, :] = 0.0
-        if o[O_DRAG]:
+        c = 0.0
+        if o[O_DRAG] and o[O_VOIDAGE] == VOIDAGE_NONE:
             c = 3.0 * math.pi * mu * dp * drag_factor_walls(o[O_DRAG_LAW], re_p, p[P_K], p[P_KF1], p[P_KF2])
+        elif o[O_DRAG]:  # in a suspension: eps^-chi F(eps w) (Di Felice 1994, physics/voidage)
+            eps = p[P_VOIDAGE]
+            chi = di_felice_exponent(eps * re_p) if o[O_VOIDAGE] == VOIDAGE_DI_FELICE else p[P_CHI]
+            c = 3.0 * math.pi * mu * dp * drag_factor_walls(o[O_DRAG_LAW], eps * re_p, p[P_K], p[P_KF1], p[P_KF2]) * (
+                eps ** (1.0 - chi))
+        if o[O_DRAG]:
             terms[T_DRAG, 0] = c * wx
             terms[T_DRAG, 1] = c * wy
             terms[T_DRAG, 2] = c * wz
@@ -84,7 +92,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
             terms[T_PRESSURE, 1] = rho * vol * acy
             terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
         if o[O_GRAVITY]:
-            terms[T_GRAVITY, 2] = -(p[P_RHO_P] - rho) * vol * p[P_G]
+            terms[T_GRAVITY, 2] = -(p[P_RHO_P] - p[P_RHO_BUOY]) * vol * p[P_G]
         if o[O_HISTORY]:
             history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, terms[T_HISTORY])
         if rotating:  # spin relative to the fluid's, omega_p - curl u / 2 (docs/model.md §3.1)

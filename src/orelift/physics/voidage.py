@@ -14,6 +14,12 @@ from scipy.optimize import brentq
 from orelift._jit import kernel
 from orelift.physics.drag import DRAG_PAPER, drag_factor
 
+# the drag's voidage correction in the kernel (option O_VOIDAGE): none (the isolated particle),
+# Di Felice's exponent at the local Reynolds number, or the fixed exponent that reproduces
+# Richardson & Zaki's settling law (``richardson_zaki_chi``)
+VOIDAGE_NONE, VOIDAGE_DI_FELICE, VOIDAGE_RICHARDSON_ZAKI = 0, 1, 2
+VOIDAGE_LAWS = {"di_felice1994": VOIDAGE_DI_FELICE, "richardson_zaki1954": VOIDAGE_RICHARDSON_ZAKI}
+
 
 @kernel
 def di_felice_exponent(re):
@@ -51,3 +57,20 @@ def hindered_settling_velocity(eps, d, rho_p, rho_f, mu_f, g=9.81, mixture_buoya
     slip = brentq(lambda w: suspension_drag(eps, w, d, rho_f, mu_f, drag_law) - weight, 1e-12, 1e3,
                   xtol=1e-15, rtol=1e-14)
     return eps * slip  # particle velocity: slip w = v_f - v_p with eps v_f + (1 - eps) v_p = 0
+
+
+def terminal_velocity(d, rho_p, rho_f, mu_f, g=9.81, drag_law=DRAG_PAPER):
+    """Terminal settling velocity [m/s] of an isolated sphere (no wall factor)."""
+    return hindered_settling_velocity(1.0, d, rho_p, rho_f, mu_f, g, True, drag_law)
+
+
+def richardson_zaki_chi(d, rho_p, rho_f, mu_f, g=9.81, drag_law=DRAG_PAPER):
+    """The exponent chi of the drag eps^-chi F(eps w) for which a homogeneous suspension with the
+    mixture's buoyancy settles as v_t eps^n, n = ``richardson_zaki_exponent``(Re_t): where the
+    isolated drag grows as w^k (k = 1 + dln f/dln Re: 1 for Stokes, 2 for a constant C_D) the
+    force balance eps^(k - chi) w^k = eps v_t^k gives n = (1 + chi)/k, so chi = k n - 1."""
+    v_t = terminal_velocity(d, rho_p, rho_f, mu_f, g, drag_law)
+    re_t = rho_f * d * v_t / mu_f
+    k = 1.0 + (math.log(drag_factor(drag_law, 1.01 * re_t, 0.0)) - math.log(drag_factor(drag_law, re_t / 1.01, 0.0))) / (
+        2.0 * math.log(1.01))
+    return k * richardson_zaki_exponent(re_t) - 1.0

@@ -1,0 +1,79 @@
+"""Cost of the swarm against the single particle, measured in one run on all cores.
+
+    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--json]
+
+The paper's particle (d = 0.015 m, beta = 2) in a 1 m periodic section of the riser (D = 0.1 m),
+f D/U = 0.15, A/D = 1, for ``--periods`` periods. Per count: integration wall time
+(``SwarmResult.timing["integrate_s"]``, warm: the kernel is compiled by a first small run),
+particle-steps (every accepted step of every particle, in its own stepper or its group's),
+particle-steps per second and per core, wall and pair contacts resolved, and the cost per particle
+and period relative to N = 1 (the single-particle core: one particle runs exactly as
+``orelift.simulate``). The anchor beside the steps per core: a LAMMPS granular chute flow runs about
+2e7 particle-steps/s/core with simple Hooke contacts and no fluid (LAMMPS benchmarks page, "chute").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numba
+
+from orelift.config import load_case
+from orelift.swarm.simulate import simulate_swarm
+
+LAMMPS_CHUTE = 2e7  # particle-steps / s / core
+BASE = {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.length": 1.0}
+
+
+def run(count: int, periods: float) -> dict:
+    case = load_case(None, {**BASE, "swarm.count": count, "run.periods": periods})
+    res = simulate_swarm(case)
+    t = res.timing
+    cores = numba.get_num_threads()
+    return {
+        "particles": count, "status": res.status, "solids_fraction": res.metrics["solids_fraction"] if res.metrics else None,
+        "wall_s": t["integrate_s"], "particle_steps": t["particle_steps"],
+        "particle_steps_per_s": t["particle_steps"] / t["integrate_s"],
+        "particle_steps_per_s_per_core": t["particle_steps"] / t["integrate_s"] / cores,
+        "wall_contacts": t["wall_contacts"], "pair_contacts": t["pair_contacts"], "macro_steps": t["macro_steps"],
+        "largest_group": t["largest_group"], "missed_contacts": t["missed_contacts"],
+        "cost_per_particle_period_s": t["integrate_s"] / count / periods,
+        "transport_velocity_over_U": res.metrics["transport_velocity_over_U"] if res.metrics else None,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--counts", type=int, nargs="+", default=[1, 50, 200, 500, 2000])
+    ap.add_argument("--periods", type=float, default=10.0)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    run(2, 1.0)  # compile (or load) the kernels
+    rows = [run(n, args.periods) for n in sorted(set([1] + args.counts))]
+    single = rows[0]["cost_per_particle_period_s"]
+    for r in rows:
+        r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
+    growth = None
+    by_n = {r["particles"]: r for r in rows}
+    if 50 in by_n and 2000 in by_n:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
+        growth = {"time_ratio_2000_over_50": by_n[2000]["wall_s"] / by_n[50]["wall_s"],
+                  "n_log_n_ratio": 40 * math.log(2000) / math.log(50)}
+    report = {"machine_cores": numba.get_num_threads(), "periods": args.periods, "rows": rows, "growth": growth,
+              "lammps_chute_particle_steps_per_s_per_core": LAMMPS_CHUTE}
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return
+    print(f"{'N':>6} {'phi':>6} {'wall s':>8} {'steps/s/core':>13} {'wall c.':>8} {'pair c.':>8} {'cost/single':>11}")
+    for r in rows:
+        print(f"{r['particles']:>6} {r['solids_fraction'] or 0:>6.3f} {r['wall_s']:>8.2f} "
+              f"{r['particle_steps_per_s_per_core']:>13.3g} {r['wall_contacts']:>8} {r['pair_contacts']:>8} "
+              f"{r['cost_relative_to_single']:>11.2f}")
+    if growth:
+        print(f"T(2000)/T(50) = {growth['time_ratio_2000_over_50']:.1f} (N log N: {growth['n_log_n_ratio']:.1f})")
+    print(f"anchor: LAMMPS granular chute ~{LAMMPS_CHUTE:.0e} particle-steps/s/core (Hooke contacts, no fluid)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,455 @@
+"""A cluster of particles that may touch within a macro step, integrated together: one
+Dormand-Prince 5(4) step for all members, its error the largest of the members' norms, every
+member's wall contact and the pairs' contacts (``orelift.swarm.pair``) in the right-hand side,
+and the step held at t_c/N through every impact it may reach (docs/model.md §7.1).
+
+A pair contact's onset and end are taken where the surface gap changes sign between two steps
+(linear interpolation of the gap); with the step at t_c/N near the onset the speeds there are the
+impact's within the velocity change of one step outside the contact.
+"""
+
+import math
+
+import numpy as np
+
+from orelift._jit import kernel
+from orelift.core import status
+from orelift.core.dopri import A, C, E, P, dense
+from orelift.core.integrator import (
+    C_CONTACT_STEPS, C_RHS, C_STEPS, E_IMPULSE, E_MAX_OVERLAP, E_STEPS, E_T_HERTZ, E_T_START, ST_CODE, ST_D_CUR,
+    ST_H, ST_H_CONTACT, ST_I_OUT, ST_IN_PHASE, ST_N_EV, ST_T, ST_TOUCHING, SUSTAINED_CONTACT,
+    close_record, hertz_step, open_record,
+)
+from orelift.core.params import (
+    N_STATE, O_ADDED_MASS, O_CLIPPED, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P, P_RTOL,
+    T_CONTACT,
+)
+from orelift.core.rhs import force_terms, overlap
+from orelift.core.geometry import axis, wall
+from orelift.physics.contact import hertz_contact_time
+from orelift.swarm.pair import pair_contact
+
+# pair contact record (one row per contact of two particles)
+(
+    PE_T_START, PE_T_END, PE_I, PE_J, PE_VN_IN, PE_VT_IN, PE_VN_OUT, PE_VT_OUT, PE_MAX_OVERLAP, PE_T_HERTZ,
+    PE_STEPS, PE_Z, PE_R,
+) = range(13)
+PE_SPRING = 13  # 3 entries: the pair's accumulated tangential displacement (kept for the contact's life)
+N_PAIR_FIELDS = 16
+
+# pair material constants shared by every pair (one material): index in the ``pair_material`` vector
+PM_E_EQ, PM_G_EQ, PM_CN, PM_CT, PM_MU = range(5)
+
+
+@kernel
+def image_dz(dz, length):
+    """The z separation to the nearest periodic image."""
+    return dz - length * math.floor(dz / length + 0.5)
+
+
+@kernel
+def effective_mass(p, o):
+    """Mass that the pair force accelerates (with added mass: (rho_p + rho_f/2) V, eq. 2)."""
+    vol = math.pi / 6.0 * p[P_DP] ** 3
+    return (p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)) * vol
+
+
+@kernel
+def pair_geometry(ya, yb, ra, rb, length):
+    """(gap, n_x, n_y, n_z, closing normal speed, tangential speed) of a pair, n from b towards a,
+    z to the nearest image; the closing speed > 0 when the surfaces approach."""
+    dx, dy = ya[0] - yb[0], ya[1] - yb[1]
+    dz = image_dz(ya[2] - yb[2], length)
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    nx, ny, nz = dx / dist, dy / dist, dz / dist
+    ux, uy, uz = ya[3] - yb[3], ya[4] - yb[4], ya[5] - yb[5]
+    vn = -(ux * nx + uy * ny + uz * nz)
+    tx, ty, tz = ux + vn * nx, uy + vn * ny, uz + vn * nz
+    return dist - ra - rb, nx, ny, nz, vn, math.sqrt(tx * tx + ty * ty + tz * tz)
+
+
+@kernel
+def pair_stiffness(ra, rb, ma, mb, material):
+    """(k_n, k_t0, M_eq, R_eq) of a pair (``orelift.swarm.pair.pair_constants``)."""
+    r_eq = ra * rb / (ra + rb)
+    return (4.0 / 3.0 * material[PM_E_EQ] * math.sqrt(r_eq), 8.0 * material[PM_G_EQ] * math.sqrt(r_eq),
+            ma * mb / (ma + mb), r_eq)
+
+
+@kernel
+def _rhs(t, yy, dy, members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length, clipped,
+         masses, hist, hs):
+    """Derivative of the cluster's stacked state: each member's equation of motion with its wall
+    contact while that is open (``orelift.core.rhs.force_terms``), plus the forces of the open
+    pair contacts (Newton's third law) and the rates of their tangential springs."""
+    n_m = members.shape[0]
+    for m in range(n_m):
+        force_terms(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[members[m]], o, motion, wall_open[m] != 0, terms[m],
+                    dy[m * N_STATE:(m + 1) * N_STATE], hist, hs[m])
+    zero = np.zeros(3)
+    xb = np.empty(3)
+    base = n_m * N_STATE
+    for q in range(pairs.shape[0]):
+        for c in range(3):
+            dy[base + 3 * q + c] = 0.0
+        if pair_rec[q] < 0:
+            continue
+        a, b = pairs[q, 0], pairs[q, 1]
+        ya = yy[a * N_STATE:(a + 1) * N_STATE]
+        yb = yy[b * N_STATE:(b + 1) * N_STATE]
+        ra, rb = radii[members[a]], radii[members[b]]
+        xb[0], xb[1] = yb[0], yb[1]
+        xb[2] = ya[2] - image_dz(ya[2] - yb[2], length)  # b's nearest image in z
+        kn, kt0, meq, _ = pair_stiffness(ra, rb, masses[a], masses[b], material)
+        out = pair_contact(ya[0:3], ya[3:6], zero, ra, xb, yb[3:6], zero, rb, yy[base + 3 * q:base + 3 * q + 3],
+                           kn, kt0, material[PM_CN], material[PM_CT], meq, material[PM_MU], clipped)
+        for c in range(3):
+            dy[a * N_STATE + 3 + c] += out[c] / masses[a]
+            dy[b * N_STATE + 3 + c] -= out[c] / masses[b]
+            dy[base + 3 * q + c] = out[9 + c]
+
+
+@kernel
+def _dense_member(yy, k, h, theta, m, out):
+    """The dense output of member m's state (``orelift.core.dopri.dense`` on its slice)."""
+    lo = m * N_STATE
+    for c in range(N_STATE):
+        out[c] = yy[lo + c]
+    for s in range(7):
+        b = theta * (P[s, 0] + theta * (P[s, 1] + theta * (P[s, 2] + theta * P[s, 3])))
+        if b != 0.0:
+            for c in range(N_STATE):
+                out[c] += h * b * k[s, lo + c]
+
+
+@kernel
+def _inside(kind, idx, t, h, yy, k, theta, members, pairs, radii, p_all, o, motion, length, buf_a, buf_b):
+    """How far inside its contact an event is at theta on the step's dense output: the wall
+    overlap of member ``idx`` (kind 0) or the pair overlap (minus the surface gap) of pair ``idx``."""
+    if kind == 0:
+        _dense_member(yy, k, h, theta, idx, buf_a)
+        return overlap(t + theta * h, buf_a, p_all[members[idx]], o, motion)
+    a, b = pairs[idx, 0], pairs[idx, 1]
+    _dense_member(yy, k, h, theta, a, buf_a)
+    _dense_member(yy, k, h, theta, b, buf_b)
+    return -pair_geometry(buf_a, buf_b, radii[members[a]], radii[members[b]], length)[0]
+
+
+@kernel
+def _crossing(kind, idx, entering, interior, g0, g1, t, h, yy, k, members, pairs, radii, p_all, o, motion, length,
+              buf_a, buf_b):
+    """Smallest theta in (0, 1] where the event enters (``entering``) or leaves its contact, on
+    the dense output (three interior points checked too when ``interior``), by the Illinois
+    method to 1e-13: just before the entry, just after the exit; -1 when none."""
+    ga = g0
+    lo = 0.0
+    for q in range(1, 5):
+        if q < 4 and not interior:
+            continue
+        theta = 0.25 * q
+        gb = g1 if q == 4 else _inside(kind, idx, t, h, yy, k, theta, members, pairs, radii, p_all, o, motion, length,
+                                       buf_a, buf_b)
+        if (ga < 0.0 <= gb) if entering else (ga > 0.0 >= gb):
+            a, b = lo, theta
+            side = 0
+            for _ in range(200):
+                if b - a < 1e-13:
+                    break
+                mid = (a * gb - b * ga) / (gb - ga)
+                if not (a < mid < b):
+                    mid = 0.5 * (a + b)
+                gm = _inside(kind, idx, t, h, yy, k, mid, members, pairs, radii, p_all, o, motion, length, buf_a, buf_b)
+                if (gm < 0.0) == (ga < 0.0):
+                    a, ga = mid, gm
+                    if side == -1:
+                        gb *= 0.5
+                    side = -1
+                else:
+                    b, gb = mid, gm
+                    if side == 1:
+                        ga *= 0.5
+                    side = 1
+            return a if entering else b
+        ga = gb
+        lo = theta
+    return -1.0
+
+
+@kernel
+def _wall_speed(t, y, p, o, motion):
+    _, _, _, _, vwx, vwy, vwz = wall(t, y, p, o, motion)
+    return math.sqrt((y[3] - vwx) ** 2 + (y[4] - vwy) ** 2 + (y[5] - vwz) ** 2)
+
+
+@kernel
+def _pair_speed(ya, yb):
+    return math.sqrt((ya[3] - yb[3]) ** 2 + (ya[4] - yb[4]) ** 2 + (ya[5] - yb[5]) ** 2)
+
+
+@kernel
+def _open_pair(ev, t, ya, yb, ia, ib, ra, rb, ma, mb, material, length, motion):
+    """Start the pair record ``ev`` at time t from the two states."""
+    _, nx, ny, nz, vn, vt = pair_geometry(ya, yb, ra, rb, length)
+    ev[:] = np.nan
+    ev[PE_T_START] = t
+    ev[PE_I], ev[PE_J] = ia, ib
+    ev[PE_VN_IN], ev[PE_VT_IN] = vn, vt
+    _, _, meq, r_eq = pair_stiffness(ra, rb, ma, mb, material)
+    ev[PE_T_HERTZ] = hertz_contact_time(meq, r_eq, material[PM_E_EQ], max(vn, 1e-9))
+    ev[PE_MAX_OVERLAP] = 0.0
+    ev[PE_STEPS] = 0.0
+    ev[PE_Z] = ya[2] - ra * nz  # the contact point, on a's surface towards b
+    xc, yc, _, _, _, _ = axis(t, ev[PE_Z], motion)
+    ev[PE_R] = math.hypot(ya[0] - ra * nx - xc, ya[1] - ra * ny - yc)
+    return ev[PE_T_HERTZ]
+
+
+@kernel
+def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_out, samples, events, counters, st,
+                    pair_events, n_pair_events, open_from, material, length, hist, hs_all, terms_all):
+    """Integrate the particles ``members`` (global indices, ascending) together from t0 to t1;
+    ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
+    member's state is ``y_all[i]`` (in, and out at t1), its stepper row ``st[i]`` is read for its
+    open wall contact and left ready for ``orelift.core.integrator.advance`` at t1. As in the
+    single-particle core, every contact's start and end is located on the dense output and the
+    step cut there, the contact force acts only inside the contact, and its first
+    SUSTAINED_CONTACT t_c are stepped at t_c/N. Wall contacts go to ``events[i]``, pair contacts
+    to ``pair_events[first particle]`` (``open_from[i]``: where i's open pair records begin).
+    Returns the status code."""
+    n_m = members.shape[0]
+    n_p = pairs.shape[0]
+    n = n_m * N_STATE + 3 * n_p
+    clipped = o[O_CLIPPED]
+    yy = np.empty(n)
+    ynew = np.empty(n)
+    ystage = np.empty(n)
+    buf = np.empty(n)
+    buf_a = np.empty(N_STATE)
+    buf_b = np.empty(N_STATE)
+    k = np.zeros((7, n))
+    masses = np.empty(n_m)
+    terms = np.zeros((n_m, terms_all.shape[1], 3))
+    hs = np.zeros((n_m, hs_all.shape[1]))
+    wall_open = np.zeros(n_m, dtype=np.int64)  # member's wall record open
+    wall_in = np.empty(n_m)  # member's wall overlap at t
+    pair_rec = -np.ones(n_p, dtype=np.int64)  # open pair record (row of pair_events[first])
+    pair_in = np.empty(n_p)  # pair overlap at t
+    force0 = np.zeros((n_m, 3))  # wall contact force at t
+    h = 1e300
+    for m in range(n_m):
+        i = members[m]
+        yy[m * N_STATE:(m + 1) * N_STATE] = y_all[i, :N_STATE]
+        masses[m] = effective_mass(p_all[i], o)
+        wall_open[m] = st[i, ST_TOUCHING] != 0.0
+        wall_in[m] = overlap(t0, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+        h = min(h, st[i, ST_H])
+    base = n_m * N_STATE
+    for q in range(n_p):  # a contact that goes on from the last macro step keeps its record and spring
+        a, b = pairs[q, 0], pairs[q, 1]
+        first, second = members[a], members[b]
+        yy[base + 3 * q:base + 3 * q + 3] = 0.0
+        pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+                                    radii[first], radii[second], length)[0]
+        for r in range(open_from[first], n_pair_events[first]):
+            ev = pair_events[first, r]
+            if math.isnan(ev[PE_T_END]) and int(ev[PE_J]) == second:
+                pair_rec[q] = r
+                for c in range(3):
+                    yy[base + 3 * q + c] = ev[PE_SPRING + c]
+    rtol, atol = p_all[members[0], P_RTOL], p_all[members[0], P_ATOL]
+    n_steps_contact = p_all[members[0], P_CONTACT_STEPS]
+    h_free = p_all[members[0], P_H_FREE]
+    t = t0
+    _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length, clipped,
+         masses, hist, hs)
+    for m in range(n_m):
+        force0[m] = terms[m, T_CONTACT]
+    i_out = int(st[members[0], ST_I_OUT])
+    code = status.OK
+    while t < t1:
+        # the step: free-flight limit, and t_c/N through the first t_c of each contact and where one may begin
+        h = min(h, h_free, t1 - t)
+        for m in range(n_m):
+            i = members[m]
+            ym = yy[m * N_STATE:(m + 1) * N_STATE]
+            if wall_open[m]:
+                ev = events[i, int(st[i, ST_N_EV]) - 1]
+                if t - ev[E_T_START] <= SUSTAINED_CONTACT * ev[E_T_HERTZ]:
+                    h = min(h, ev[E_T_HERTZ] / n_steps_contact)
+            else:
+                _, nx, ny, nz, vwx, vwy, vwz = wall(t, ym, p_all[i], o, motion)
+                approach = -((ym[3] - vwx) * nx + (ym[4] - vwy) * ny + (ym[5] - vwz) * nz)
+                if approach > 0.0 and wall_in[m] > -2.0 * h * approach:
+                    h = min(h, hertz_step(p_all[i], o, approach)[1])
+        for q in range(n_p):
+            a, b = pairs[q, 0], pairs[q, 1]
+            if pair_rec[q] >= 0:
+                ev = pair_events[members[a], pair_rec[q]]
+                if t - ev[PE_T_START] <= SUSTAINED_CONTACT * ev[PE_T_HERTZ]:
+                    h = min(h, ev[PE_T_HERTZ] / n_steps_contact)
+                continue
+            ra, rb = radii[members[a]], radii[members[b]]
+            _, _, _, _, vn, _ = pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+                                              ra, rb, length)
+            if vn > 0.0 and pair_in[q] > -2.0 * h * vn:
+                _, _, meq, r_eq = pair_stiffness(ra, rb, masses[a], masses[b], material)
+                h = min(h, hertz_contact_time(meq, r_eq, material[PM_E_EQ], vn) / n_steps_contact)
+        # one Dormand-Prince step of the whole cluster
+        for s in range(1, 7):
+            for c in range(n):
+                ystage[c] = yy[c]
+            for j in range(s):
+                f = h * A[s, j]
+                for c in range(n):
+                    ystage[c] += f * k[j, c]
+            _rhs(t + C[s] * h, ystage, k[s], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec,
+                 material, length, clipped, masses, hist, hs)
+        for c in range(n):
+            ynew[c] = ystage[c]
+        err = 0.0
+        for m in range(n_m):  # the members' norms over position and velocity
+            acc = 0.0
+            for c in range(m * N_STATE, m * N_STATE + 6):
+                e = 0.0
+                for s in range(7):
+                    e += h * E[s] * k[s, c]
+                sc = atol + rtol * max(abs(yy[c]), abs(ynew[c]))
+                acc += (e / sc) ** 2
+            err = max(err, math.sqrt(acc / 6.0))
+        for m in range(n_m):
+            counters[members[m], C_RHS] += 6
+        if not math.isfinite(err) or err > 1.0:
+            h *= 0.1 if not math.isfinite(err) else max(0.2, 0.9 * err ** -0.2)
+            if t + h == t:
+                code = status.STEP_SIZE_UNDERFLOW
+                break
+            continue
+        # the first contact to start or end inside the step cuts it there
+        theta_cut = 1.0
+        kind_cut = idx_cut = -1
+        for m in range(n_m):
+            i = members[m]
+            y1m = ynew[m * N_STATE:(m + 1) * N_STATE]
+            g1 = overlap(t + h, y1m, p_all[i], o, motion)
+            closed = wall_open[m] == 0
+            # interior points only where the wall is in reach at the larger end speed (``_may_touch``)
+            interior = closed and max(wall_in[m], g1) > -2.0 * h * max(
+                _wall_speed(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion),
+                _wall_speed(t + h, y1m, p_all[i], o, motion))
+            th = _crossing(0, m, closed, interior, wall_in[m], g1, t, h, yy, k, members, pairs, radii, p_all, o,
+                           motion, length, buf_a, buf_b)
+            if 0.0 <= th < theta_cut:
+                theta_cut, kind_cut, idx_cut = th, 0, m
+        for q in range(n_p):
+            a, b = pairs[q, 0], pairs[q, 1]
+            ya1, yb1 = ynew[a * N_STATE:(a + 1) * N_STATE], ynew[b * N_STATE:(b + 1) * N_STATE]
+            g1 = -pair_geometry(ya1, yb1, radii[members[a]], radii[members[b]], length)[0]
+            closed = pair_rec[q] < 0
+            interior = closed and max(pair_in[q], g1) > -2.0 * h * max(
+                _pair_speed(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE]), _pair_speed(ya1, yb1))
+            th = _crossing(1, q, closed, interior, pair_in[q], g1, t, h, yy, k, members, pairs, radii, p_all, o,
+                           motion, length, buf_a, buf_b)
+            if 0.0 <= th < theta_cut:
+                theta_cut, kind_cut, idx_cut = th, 1, q
+        t_new = t + theta_cut * h
+        while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
+            dense(yy, k, h, (t_out[i_out] - t) / h, buf)
+            for m in range(n_m):
+                row = samples[members[m], i_out]
+                row[:] = 0.0
+                row[:N_STATE] = buf[m * N_STATE:(m + 1) * N_STATE]
+            i_out += 1
+        if theta_cut < 1.0:
+            dense(yy, k, h, theta_cut, ynew)
+        # the contact that starts or ends here; the next step: grown, or after an end the step
+        # taken, after a start the contact step
+        h_next = theta_cut * h if kind_cut >= 0 else h * (10.0 if err == 0.0 else min(10.0, max(0.2, 0.9 * err ** -0.2)))
+        if kind_cut == 0:
+            m = idx_cut
+            i = members[m]
+            ym = ynew[m * N_STATE:(m + 1) * N_STATE]
+            if wall_open[m] == 0:
+                n_ev = int(st[i, ST_N_EV])
+                if n_ev >= events.shape[1]:
+                    code = status.EVENT_OVERFLOW
+                    break
+                h_next = open_record(events[i, n_ev], t_new, ym, p_all[i], o, motion)  # t_c/N
+                st[i, ST_N_EV] = n_ev + 1
+                wall_open[m] = 1
+            else:
+                close_record(events[i, int(st[i, ST_N_EV]) - 1], t_new, ym, p_all[i], o, motion)
+                wall_open[m] = 0
+            ym[6:9] = 0.0  # the tangential displacement is reset at contact start and end
+        elif kind_cut == 1:
+            q = idx_cut
+            a, b = pairs[q, 0], pairs[q, 1]
+            ia, ib = members[a], members[b]
+            ya, yb = ynew[a * N_STATE:(a + 1) * N_STATE], ynew[b * N_STATE:(b + 1) * N_STATE]
+            if pair_rec[q] < 0:
+                r = n_pair_events[ia]
+                if r >= pair_events.shape[1]:
+                    code = status.EVENT_OVERFLOW
+                    break
+                t_c = _open_pair(pair_events[ia, r], t_new, ya, yb, ia, ib, radii[ia], radii[ib], masses[a],
+                                 masses[b], material, length, motion)
+                n_pair_events[ia] = r + 1
+                pair_rec[q] = r
+                h_next = t_c / n_steps_contact
+            else:
+                ev = pair_events[ia, pair_rec[q]]
+                _, _, _, _, vn, vt = pair_geometry(ya, yb, radii[ia], radii[ib], length)
+                ev[PE_T_END] = t_new
+                ev[PE_VN_OUT], ev[PE_VT_OUT] = -vn, vt
+                pair_rec[q] = -1
+            for c in range(3):
+                ynew[base + 3 * q + c] = 0.0
+        for c in range(n):
+            yy[c] = ynew[c]
+        h_step = theta_cut * h
+        t = t_new
+        _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length,
+             clipped, masses, hist, hs)
+        # step records
+        for m in range(n_m):
+            i = members[m]
+            counters[i, C_RHS] += 1
+            counters[i, C_STEPS] += 1
+            wall_in[m] = overlap(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+            if wall_open[m]:
+                counters[i, C_CONTACT_STEPS] += 1
+                ev = events[i, int(st[i, ST_N_EV]) - 1]
+                ev[E_STEPS] += 1.0
+                ev[E_MAX_OVERLAP] = max(ev[E_MAX_OVERLAP], wall_in[m])
+                for c in range(3):  # trapezoidal impulse of the contact force over the step
+                    ev[E_IMPULSE + c] += 0.5 * h_step * (force0[m, c] + terms[m, T_CONTACT, c])
+            for c in range(3):
+                force0[m, c] = terms[m, T_CONTACT, c]
+        for q in range(n_p):
+            a, b = pairs[q, 0], pairs[q, 1]
+            pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+                                        radii[members[a]], radii[members[b]], length)[0]
+            if pair_rec[q] >= 0:
+                ev = pair_events[members[a], pair_rec[q]]
+                ev[PE_STEPS] += 1.0
+                ev[PE_MAX_OVERLAP] = max(ev[PE_MAX_OVERLAP], pair_in[q])
+        h = h_next
+    # hand the members back to their own steppers at t1
+    for q in range(n_p):  # the open pair contacts keep their springs (for the first particle)
+        if pair_rec[q] >= 0:
+            for c in range(3):
+                pair_events[members[pairs[q, 0]], pair_rec[q], PE_SPRING + c] = yy[base + 3 * q + c]
+    for m in range(n_m):
+        i = members[m]
+        y_all[i, :N_STATE] = yy[m * N_STATE:(m + 1) * N_STATE]
+        row = st[i]
+        row[ST_T] = t
+        row[ST_H] = h
+        row[ST_IN_PHASE] = wall_open[m]
+        row[ST_TOUCHING] = wall_open[m]
+        row[ST_I_OUT] = i_out
+        row[ST_D_CUR] = wall_in[m]
+        if wall_open[m]:
+            row[ST_H_CONTACT] = events[i, int(row[ST_N_EV]) - 1, E_T_HERTZ] / n_steps_contact
+        if code != status.OK:
+            row[ST_CODE] = code
+    return code

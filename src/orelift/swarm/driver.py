@@ -1,0 +1,303 @@
+"""The swarm's time integration (docs/model.md §7.1): synchronised macro steps; in each, the
+particles that cannot reach another are advanced by their own adaptive stepper
+(``orelift.core.integrator.advance``: the single-particle core, wall contacts included), and
+each group that may touch (a cluster of the neighbour pairs found with a skin that covers the
+macro step's relative motion) is integrated together (``orelift.swarm.cluster``), in parallel
+over groups. A lone particle is never interrupted: one particle runs exactly as
+``orelift.simulate``.
+"""
+
+import math
+
+import numpy as np
+from numba import prange
+
+from orelift._jit import kernel
+from orelift.core import status
+from orelift.core.geometry import axis, wall
+from orelift.core.integrator import (
+    ST_CODE, ST_FLUID_AT_T, ST_IN_PHASE, advance, start,
+)
+from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE, T_CONTACT
+from orelift.core.rhs import force_terms
+from orelift.swarm.cluster import PE_T_END, advance_cluster
+from orelift.swarm.neighbours import neighbour_pairs
+
+# diagnostics of a run
+(D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS) = range(5)
+N_DIAGNOSTICS = 5
+
+# the macro step is halved, down to this fraction of swarm.macro_step, while a group not held
+# together by contacts is larger than ``max_group``
+MIN_MACRO_FRACTION = 1.0 / 64.0
+
+# the smallest voidage the drag correction is evaluated at (Di Felice's data reach eps ~ 0.4)
+MIN_VOIDAGE = 0.3
+
+
+@kernel
+def _find(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@kernel
+def groups_of(n, pairs):
+    """Connected components of the pair graph: (order, start, local) with the particles of group
+    g at order[start[g]:start[g + 1]] ascending, and each particle's index within its group."""
+    parent = np.arange(n)
+    for q in range(pairs.shape[0]):
+        a, b = _find(parent, pairs[q, 0]), _find(parent, pairs[q, 1])
+        if a != b:
+            parent[max(a, b)] = min(a, b)
+    root = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        root[i] = _find(parent, i)
+    label = -np.ones(n, dtype=np.int64)
+    n_groups = 0
+    for i in range(n):
+        if label[root[i]] < 0:
+            label[root[i]] = n_groups
+            n_groups += 1
+    count = np.zeros(n_groups + 1, dtype=np.int64)
+    for i in range(n):
+        count[label[root[i]] + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    local = np.empty(n, dtype=np.int64)
+    for i in range(n):  # ascending i: each group's members come out sorted
+        g = label[root[i]]
+        local[i] = fill[g] - start[g]
+        order[fill[g]] = i
+        fill[g] += 1
+    return order, start, local, label[root]
+
+
+@kernel
+def local_voidage(z, volumes, pipe_radius, length, slab):
+    """The fluid's volume fraction at each particle: the particle volumes shared between axial
+    slabs of the periodic section by linear weights in z (cloud in cell), over the whole
+    cross-section, and read back at each particle with the same weights."""
+    n_s = max(1, int(length / slab))
+    width = length / n_s
+    solids = np.zeros(n_s)
+    for i in range(z.shape[0]):
+        s = (z[i] - length * math.floor(z[i] / length)) / width - 0.5
+        s0 = int(math.floor(s))
+        w1 = s - s0
+        solids[s0 % n_s] += (1.0 - w1) * volumes[i]
+        solids[(s0 + 1) % n_s] += w1 * volumes[i]
+    cell = math.pi * pipe_radius * pipe_radius * width
+    eps = np.empty(z.shape[0])
+    for i in range(z.shape[0]):
+        s = (z[i] - length * math.floor(z[i] / length)) / width - 0.5
+        s0 = int(math.floor(s))
+        w1 = s - s0
+        phi = ((1.0 - w1) * solids[s0 % n_s] + w1 * solids[(s0 + 1) % n_s]) / cell
+        eps[i] = max(MIN_VOIDAGE, 1.0 - phi)
+    return eps
+
+
+@kernel
+def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
+    """A bound on every particle's speed relative to the swarm's mean velocity over the next
+    ``dt``: its speed now plus its fluid-driven acceleration (relative to the mean) over dt, and
+    at least what a rebound off the wall could give it (the wall's velocity relative to the mean
+    plus the particle's speed relative to the wall, which no impact raises) where it may reach
+    the wall within dt. Fills ``pos`` with
+    the centres relative to the axis, z wrapped into the section."""
+    n = work.shape[0]
+    mean_v = np.zeros(3)
+    mean_a = np.zeros(3)
+    n_free = 0
+    for i in range(n):
+        for c in range(3):
+            mean_v[c] += work[i, 0, 3 + c] / n
+        if st[i, ST_IN_PHASE] == 0.0:
+            n_free += 1
+            for c in range(3):
+                mean_a[c] += k[i, 0, 3 + c]
+    if n_free:
+        mean_a /= n_free
+    bound = 0.0
+    for i in range(n):
+        y = work[i, 0]
+        xc, yc, vcx, vcy, _, _ = axis(t, y[2], motion)
+        pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
+        speed = math.sqrt((y[3] - mean_v[0]) ** 2 + (y[4] - mean_v[1]) ** 2 + (y[5] - mean_v[2]) ** 2)
+        if st[i, ST_IN_PHASE] == 0.0:
+            speed += dt * math.sqrt((k[i, 0, 3] - mean_a[0]) ** 2 + (k[i, 0, 4] - mean_a[1]) ** 2
+                                    + (k[i, 0, 5] - mean_a[2]) ** 2)
+        bound = max(bound, speed)
+        to_wall = math.sqrt((y[3] - vcx) ** 2 + (y[4] - vcy) ** 2 + y[5] ** 2)
+        if wall(t, y, p_all[i], o, motion)[0] > -dt * to_wall:  # it may reach the wall within dt
+            bound = max(bound, math.sqrt((vcx - mean_v[0]) ** 2 + (vcy - mean_v[1]) ** 2 + mean_v[2] ** 2) + to_wall)
+    return max(bound, 1e-9)
+
+
+@kernel
+def largest_group(n, pairs):
+    order, first, local, group = groups_of(n, pairs)
+    return (first[1:] - first[:-1]).max()
+
+
+@kernel
+def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
+    """The neighbour pairs that may touch within ``dt``: surface gap at most twice the distance
+    they could close, at their relative speed plus their relative fluid-driven acceleration over
+    dt, plus twice the speed relative to the wall of a partner that may rebound off it within dt
+    and twice the speed relative to its partner of one in a pair contact now."""
+    n = work.shape[0]
+    rebound = np.zeros(n)
+    gaps = np.empty(pairs.shape[0])
+    speeds = np.empty(pairs.shape[0])
+    for q in range(pairs.shape[0]):
+        i, j = pairs[q, 0], pairs[q, 1]
+        yi, yj = work[i, 0], work[j, 0]
+        dx, dy = yi[0] - yj[0], yi[1] - yj[1]
+        dz = yi[2] - yj[2]
+        dz -= length * math.floor(dz / length + 0.5)
+        gaps[q] = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[i] - radii[j]
+        speeds[q] = math.sqrt((yi[3] - yj[3]) ** 2 + (yi[4] - yj[4]) ** 2 + (yi[5] - yj[5]) ** 2)
+        if gaps[q] < 0.0:
+            rebound[i] = max(rebound[i], 2.0 * speeds[q])
+            rebound[j] = max(rebound[j], 2.0 * speeds[q])
+    for i in range(n):
+        y = work[i, 0]
+        _, _, vcx, vcy, _, _ = axis(t, y[2], motion)
+        to_wall = math.sqrt((y[3] - vcx) ** 2 + (y[4] - vcy) ** 2 + y[5] ** 2)
+        if st[i, ST_IN_PHASE] != 0.0 or wall(t, y, p_all[i], o, motion)[0] > -dt * to_wall:
+            rebound[i] = max(rebound[i], 2.0 * to_wall)
+    keep = np.zeros(pairs.shape[0], dtype=np.bool_)
+    for q in range(pairs.shape[0]):
+        i, j = pairs[q, 0], pairs[q, 1]
+        da = 0.0
+        if st[i, ST_IN_PHASE] == 0.0 and st[j, ST_IN_PHASE] == 0.0:
+            da = math.sqrt((k[i, 0, 3] - k[j, 0, 3]) ** 2 + (k[i, 0, 4] - k[j, 0, 4]) ** 2
+                           + (k[i, 0, 5] - k[j, 0, 5]) ** 2)
+        keep[q] = gaps[q] <= 2.0 * dt * (speeds[q] + da * dt + rebound[i] + rebound[j])
+    return pairs[keep]
+
+
+@kernel
+def set_voidage(eps, rho_solid, voidage_on, mixture_buoyancy, p_all):
+    """Each particle's voidage (drag correction) and buoyancy density from the local voidage
+    ``eps``: the mixture's eps rho_f + (1 - eps) rho_s, rho_s the swarm's mean solid density."""
+    for i in range(eps.shape[0]):
+        if voidage_on:
+            p_all[i, P_VOIDAGE] = eps[i]
+        if mixture_buoyancy:
+            p_all[i, P_RHO_BUOY] = eps[i] * p_all[i, P_RHO_F] + (1.0 - eps[i]) * rho_solid
+
+
+@kernel(parallel=True)
+def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, motion, t_out, samples, events, counters,
+              work, k, terms, hs, st, pair_events, n_pair_events, material, length, pipe_radius, hist, slab,
+              voidage_on, mixture_buoyancy, diagnostics):
+    """Integrate the swarm from t = 0 to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``,
+    ``events``, ``counters``, ``work``, ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
+    ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
+    partner of higher index. The macro step is at most ``macro_step`` and short enough that the
+    neighbour skin it needs stays below ``skin_fraction`` of the smallest diameter. With
+    ``voidage_on`` each particle's P_VOIDAGE follows the local solids fraction at every macro step
+    and with ``mixture_buoyancy`` its P_RHO_BUOY the mixture's density (``set_voidage``; the
+    caller sets them for t = 0). Returns the status code
+    (the first failure of a particle stops the run)."""
+    n = y0.shape[0]
+    for i in prange(n):
+        start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i], terms[i],
+              hs[i], st[i])
+    open_from = np.zeros(n, dtype=np.int64)
+    volumes = np.empty(n)
+    solid_mass = 0.0
+    for i in range(n):
+        volumes[i] = math.pi / 6.0 * p_all[i, P_DP] ** 3
+        solid_mass += p_all[i, P_RHO_P] * volumes[i]
+    rho_solid = solid_mass / volumes.sum()
+    d_min = 2.0 * radii.min()
+    pos = np.empty((n, 3))
+    z = np.empty(n)
+    t = 0.0
+    code = status.OK
+    while t < t_end and code == status.OK:
+        dt = t_end - t
+        pairs = np.zeros((0, 2), dtype=np.int64)
+        if n > 1:
+            dt = min(dt, macro_step)
+            v_bound = relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos)
+            dt = min(dt, skin_fraction * d_min / (4.0 * v_bound))
+            skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
+            candidates = neighbour_pairs(pos, radii, pipe_radius, length, skin)
+            pairs = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
+            while dt > MIN_MACRO_FRACTION * macro_step and largest_group(n, pairs) > max_group:
+                dt *= 0.5  # shorter macro steps split the groups that are not in contact
+                pairs = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
+            for i in range(n):
+                while open_from[i] < n_pair_events[i] and not math.isnan(pair_events[i, open_from[i], PE_T_END]):
+                    open_from[i] += 1
+        t_next = t + dt if t + dt < t_end else t_end
+        order, first, local, group = groups_of(n, pairs)
+        n_groups = first.shape[0] - 1
+        # the pairs of each group, as local indices
+        pair_count = np.zeros(n_groups + 1, dtype=np.int64)
+        for q in range(pairs.shape[0]):
+            pair_count[group[pairs[q, 0]] + 1] += 1
+        pair_first = np.cumsum(pair_count)
+        pair_fill = pair_first[:-1].copy()
+        local_pairs = np.empty((pairs.shape[0], 2), dtype=np.int64)
+        for q in range(pairs.shape[0]):
+            g = group[pairs[q, 0]]
+            local_pairs[pair_fill[g], 0] = local[pairs[q, 0]]
+            local_pairs[pair_fill[g], 1] = local[pairs[q, 1]]
+            pair_fill[g] += 1
+        codes = np.zeros(n_groups, dtype=np.int64)
+        for g in prange(n_groups):
+            members = order[first[g]:first[g + 1]]
+            if members.shape[0] == 1:
+                i = members[0]
+                advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
+                        terms[i], hs[i], st[i])
+                codes[g] = int(st[i, ST_CODE])
+            else:
+                codes[g] = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]], radii,
+                                           work[:, 0, :], p_all, o, motion, t_out, samples, events, counters, st,
+                                           pair_events, n_pair_events, open_from, material, length, hist, hs, terms)
+                for i in members:  # the first stage of each member's own stepper
+                    force_terms(t_next, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i],
+                                k[i, 0], hist, hs[i])
+                    for c in range(3):
+                        work[i, 5, c] = terms[i, T_CONTACT, c]
+                    st[i, ST_FLUID_AT_T] = 1.0
+        for g in range(n_groups):
+            if codes[g] != status.OK and code == status.OK:
+                code = codes[g]
+            size = first[g + 1] - first[g]
+            if size > 1:
+                diagnostics[D_GROUPS] += 1
+                diagnostics[D_GROUPED_PARTICLES] += size
+                diagnostics[D_LARGEST_GROUP] = max(diagnostics[D_LARGEST_GROUP], size)
+        diagnostics[D_MACRO_STEPS] += 1
+        t = t_next
+        if n > 1:
+            # an overlap the step's pairs did not foresee (it is resolved from here on, its onset was missed)
+            for i in range(n):
+                y = work[i, 0]
+                xc, yc, _, _, _, _ = axis(t, y[2], motion)
+                pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
+                z[i] = y[2]
+            touching = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
+            for q in range(touching.shape[0]):
+                if group[touching[q, 0]] != group[touching[q, 1]]:
+                    diagnostics[D_MISSED_CONTACTS] += 1
+            if voidage_on or mixture_buoyancy:  # held through the next macro step
+                set_voidage(local_voidage(z, volumes, pipe_radius, length, slab), rho_solid, voidage_on,
+                            mixture_buoyancy, p_all)
+                for i in prange(n):  # the steppers' first stage with the new values
+                    force_terms(t, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i], k[i, 0],
+                                hist, hs[i])
+                    for c in range(3):
+                        work[i, 5, c] = terms[i, T_CONTACT, c]
+    return code, t

@@ -1,0 +1,273 @@
+"""The result of a swarm run: trajectories on (particle, time) in the manner of the CF
+trajectory conventions, every wall and pair contact, ensemble metrics over the averaging window,
+and a Zarr store holding them all (docs/model.md §7.2).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from orelift import __version__
+from orelift.analysis.metrics import METRIC_NAMES, Series, compute_metrics
+from orelift.config import Case, to_toml
+from orelift.core import status
+from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START, ST_N_EV
+from orelift.core.params import riser_motion
+from orelift.result import events_table, json_ready, motion_provenance
+from orelift.simulate import merge_contact_states
+from orelift.swarm import cluster as pc
+from orelift.swarm.driver import D_GROUPED_PARTICLES, D_GROUPS, D_LARGEST_GROUP, D_MACRO_STEPS, D_MISSED_CONTACTS
+
+PAIR_COLUMNS = {
+    # name: (pair record field, units, description)
+    "t_start": (pc.PE_T_START, "s", "contact start (where the surface gap changed sign)"),
+    "t_end": (pc.PE_T_END, "s", "contact end (NaN while still in contact)"),
+    "particle_i": (pc.PE_I, "1", "the lower-numbered particle"),
+    "particle_j": (pc.PE_J, "1", "its partner"),
+    "impact_normal_speed": (pc.PE_VN_IN, "m/s", "normal approach speed of the pair"),
+    "impact_tangential_speed": (pc.PE_VT_IN, "m/s", "tangential speed of the pair at impact"),
+    "rebound_normal_speed": (pc.PE_VN_OUT, "m/s", "normal separation speed at contact end"),
+    "rebound_tangential_speed": (pc.PE_VT_OUT, "m/s", "tangential speed at contact end"),
+    "max_overlap": (pc.PE_MAX_OVERLAP, "m", "largest overlap at step ends"),
+    "hertz_time": (pc.PE_T_HERTZ, "s", "elastic Hertz contact time of the pair at the impact speed"),
+    "steps": (pc.PE_STEPS, "1", "integration steps taken in contact"),
+    "elevation": (pc.PE_Z, "m", "elevation of the contact point"),
+    "axis_distance": (pc.PE_R, "m", "distance of the contact point from the riser axis"),
+}
+RADIAL_BINS = 10  # annuli of the radial concentration profile
+PERCENTILES = (5, 95)
+
+
+def pair_table(pair_events: np.ndarray, n_pair: np.ndarray) -> pd.DataFrame:
+    rows = np.concatenate([pair_events[i, :n_pair[i]] for i in range(len(n_pair))]) if len(n_pair) else np.empty((0, pc.N_PAIR_FIELDS))
+    rows = rows[np.argsort(rows[:, pc.PE_T_START], kind="stable")]
+    cols = {name: rows[:, col] for name, (col, _, _) in PAIR_COLUMNS.items()}
+    for name in ("particle_i", "particle_j", "steps"):
+        cols[name] = cols[name].astype(np.int64)
+    cols["duration"] = cols["t_end"] - cols["t_start"]
+    return pd.DataFrame(cols)
+
+
+def wall_table(cases: list[Case], events: np.ndarray, st: np.ndarray) -> pd.DataFrame:
+    """Every particle's wall contacts (``orelift.result.events_table``), with its number."""
+    frames = []
+    for i, c in enumerate(cases):
+        n_ev = int(st[i, ST_N_EV])
+        if n_ev:
+            table = events_table(c, events[i, :n_ev])
+            table.insert(0, "particle", i)
+            frames.append(table)
+    return pd.concat(frames, ignore_index=True) if frames else events_table(cases[0], events[0, :0]).assign(particle=0)
+
+
+def spread(values) -> dict:
+    """Mean and the 5th and 95th percentiles (NaN when empty)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not len(v):
+        return {"mean": math.nan, "p5": math.nan, "p95": math.nan}
+    lo, hi = np.percentile(v, PERCENTILES)
+    return {"mean": float(v.mean()), "p5": float(lo), "p95": float(hi)}
+
+
+def radial_profile(case: Case, r: np.ndarray, volumes: np.ndarray) -> pd.DataFrame:
+    """Time-averaged solids fraction in annuli of the pipe (each particle's volume counted in the
+    annulus of its centre), from the axis distances ``r`` (particle, time) over the window."""
+    radius = case.riser.diameter / 2
+    edges = np.linspace(0.0, radius, RADIAL_BINS + 1)
+    held = np.zeros(RADIAL_BINS)
+    for i in range(r.shape[0]):
+        counts, _ = np.histogram(r[i], bins=edges)
+        held += counts * volumes[i]
+    shell = np.pi * (edges[1:] ** 2 - edges[:-1] ** 2) * case.swarm.length
+    return pd.DataFrame({"r_inner": edges[:-1], "r_outer": edges[1:], "r_over_R": 0.5 * (edges[:-1] + edges[1:]) / radius,
+                         "solids_fraction": held / max(r.shape[1], 1) / shell})
+
+
+def per_particle_metrics(case: Case, t: np.ndarray, samples: np.ndarray, events: np.ndarray, st: np.ndarray) -> pd.DataFrame:
+    """The metrics (30)-(34) of every particle, from its samples and the states at its contacts."""
+    rows = []
+    for i in range(samples.shape[0]):
+        ev = events[i, :int(st[i, ST_N_EV])]
+        ti, yi = merge_contact_states(t, samples[i], ev)
+        riser = np.column_stack(riser_motion(case, ti, yi[:, 2]))
+        series = Series(t=ti, x_rel=yi[:, 0] - riser[:, 0], vx_rel=yi[:, 3] - riser[:, 2], vx=yi[:, 3], vz=yi[:, 5])
+        m, drift = compute_metrics(series, ev[:, E_T_START], case.duration, case.period, case.run.averaging_periods,
+                                   case.phase0, case.riser.diameter, case.riser.axial_velocity)
+        rows.append({k: m[k] for k in METRIC_NAMES} | {"settle_drift": drift})
+    return pd.DataFrame(rows)
+
+
+@dataclass
+class SwarmResult:
+    """Everything a swarm run produced. ``status`` is a name from ``orelift.core.status``."""
+
+    case: Case
+    status: str
+    t_final: float
+    dataset: xr.Dataset
+    wall_contacts: pd.DataFrame
+    pair_contacts: pd.DataFrame
+    metrics: dict | None
+    per_particle: pd.DataFrame | None
+    profile: pd.DataFrame | None
+    timing: dict = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def explanation(self) -> str:
+        return status.EXPLANATIONS[self.status]
+
+    def summary(self) -> dict:
+        return {
+            "status": self.status, "explanation": self.explanation, "particles": int(self.dataset.sizes["particle"]),
+            "metrics": json_ready(self.metrics) if self.metrics else None, "t_final": self.t_final,
+            "config": self.case.model_dump(mode="json"), **motion_provenance(self.case), "timing": self.timing,
+            "warnings": self.warnings, "orelift_version": __version__,
+        }
+
+    def save(self, path: str | Path) -> None:
+        """A Zarr store: the trajectories at its root, the wall and pair contacts and the radial
+        profile as groups, the summary as JSON in the root's attributes; written to a temporary
+        folder beside it and renamed into place (nothing half-written is left)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+        try:
+            ds = self.dataset.copy()
+            ds.attrs["summary_json"] = json.dumps(self.summary())
+            ds.to_zarr(tmp, mode="w", consolidated=False)
+            for name, table in (("wall_contacts", self.wall_contacts), ("pair_contacts", self.pair_contacts),
+                                ("radial_profile", self.profile)):
+                if table is not None:
+                    xr.Dataset.from_dataframe(table.reset_index(drop=True).rename_axis(name[:-1] if name.endswith("s") else "bin")
+                                              ).to_zarr(tmp, group=name, mode="a", consolidated=False)
+            if path.exists():
+                shutil.rmtree(path)
+            tmp.rename(path)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+
+
+def open_swarm(path: str | Path) -> tuple[xr.Dataset, dict]:
+    """The trajectories of a saved swarm and its summary."""
+    ds = xr.open_zarr(path, consolidated=False)
+    return ds, json.loads(ds.attrs["summary_json"])
+
+
+def build_swarm_dataset(case: Case, cases: list[Case], t: np.ndarray, samples: np.ndarray) -> xr.Dataset:
+    riser = np.column_stack(riser_motion(case, t, np.zeros_like(t)))
+    xs = samples[:, :, 0] - riser[None, :, 0]
+    ys = samples[:, :, 1] - riser[None, :, 1]
+    n = len(cases)
+    ds = xr.Dataset(
+        {
+            "x": (("particle", "time"), samples[:, :, 0], {"units": "m", "long_name": "particle centre x"}),
+            "y": (("particle", "time"), samples[:, :, 1], {"units": "m", "long_name": "particle centre y"}),
+            "z": (("particle", "time"), samples[:, :, 2], {"units": "m", "long_name": "particle elevation (not wrapped "
+                                                           "into the periodic section)"}),
+            "vx": (("particle", "time"), samples[:, :, 3], {"units": "m/s"}),
+            "vy": (("particle", "time"), samples[:, :, 4], {"units": "m/s"}),
+            "vz": (("particle", "time"), samples[:, :, 5], {"units": "m/s"}),
+            "x_rel": (("particle", "time"), xs, {"units": "m", "long_name": "x - x_c (riser frame)"}),
+            "y_rel": (("particle", "time"), ys, {"units": "m", "long_name": "y - y_c (riser frame)"}),
+            "diameter": ("particle", np.array([c.particle.diameter for c in cases]), {"units": "m"}),
+            "density": ("particle", np.array([c.particle.density for c in cases]), {"units": "kg/m3"}),
+            "riser_x": ("time", riser[:, 0], {"units": "m", "long_name": "axis x_c"}),
+            "riser_y": ("time", riser[:, 1], {"units": "m", "long_name": "axis y_c"}),
+        },
+        coords={
+            "particle": ("particle", np.arange(n), {"cf_role": "trajectory_id", "long_name": "particle number"}),
+            "time": ("time", t, {"units": "s", "standard_name": "time"}),
+        },
+    )
+    ds.attrs.update({"title": "orelift swarm in a periodic riser section", "featureType": "trajectory",
+                     "Conventions": "CF-1.10", "orelift_version": __version__, "config_toml": to_toml(case),
+                     "section_length_m": case.swarm.length, **motion_provenance(case)})
+    return ds
+
+
+def ensemble_metrics(case: Case, ds: xr.Dataset, walls: pd.DataFrame, pairs: pd.DataFrame,
+                     per_particle: pd.DataFrame | None) -> dict:
+    """Over the averaging window: the mean solids velocity (transport velocity) and its ratio to
+    U, per period too; the solids flux; the per-particle metrics as distributions; wall and pair
+    collisions per particle per period; the impact speeds. In still fluid (U = 0) the settling
+    velocity is also given in the frame of zero net volume flux (eps times the slip)."""
+    n = ds.sizes["particle"]
+    t = ds["time"].to_numpy()
+    t0, periods = case.window_start, case.run.averaging_periods
+    in_window = t >= t0
+    vz = ds["vz"].to_numpy()[:, in_window]
+    U = case.riser.axial_velocity
+    volumes = np.pi / 6 * ds["diameter"].to_numpy() ** 3
+    fraction = float(volumes.sum() / (np.pi * (case.riser.diameter / 2) ** 2 * case.swarm.length))
+    rho_s = float((volumes * ds["density"].to_numpy()).sum() / volumes.sum())
+    v_s = float(vz.mean())
+    edges = t0 + case.period * np.arange(periods + 1)
+    per_period = [float(ds["vz"].to_numpy()[:, (t >= a) & (t < b)].mean()) for a, b in zip(edges[:-1], edges[1:])]
+    wall_w = walls[walls["t_start"] >= t0]
+    pair_w = pairs[pairs["t_start"] >= t0]
+    out = {
+        "particles": n,
+        "solids_fraction": fraction,
+        "transport_velocity": v_s,
+        "transport_velocity_over_U": v_s / U if U > 0 else math.nan,
+        "transport_velocity_per_period": per_period,
+        "solids_flux": fraction * rho_s * v_s,
+        "wall_collisions_per_particle_per_period": len(wall_w) / n / periods,
+        "pair_collisions_per_particle_per_period": 2 * len(pair_w) / n / periods,
+        "wall_impact_speed": spread(wall_w["impact_normal_speed"]),
+        "pair_impact_speed": spread(pair_w["impact_normal_speed"]),
+    }
+    if U == 0:
+        out["settling_velocity_zero_flux_frame"] = -(1.0 - fraction) * v_s
+    if per_particle is not None:
+        out["per_particle"] = {k: spread(per_particle[k]) for k in METRIC_NAMES}
+    return out
+
+
+def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_events, n_pair, counters, diagnostics,
+                 wall) -> SwarmResult:
+    done = np.all(np.isfinite(samples[:, :, 0]), axis=0)
+    t = t_out[done]
+    samples = samples[:, done]
+    ds = build_swarm_dataset(case, cases, t, samples)
+    walls = wall_table(cases, events, st)
+    pairs = pair_table(pair_events, n_pair)
+    name = status.NAMES[code]
+    metrics = per_particle = profile = None
+    if code == status.OK:
+        if case.riser.axial_velocity > 0:
+            per_particle = per_particle_metrics(case, t, samples, events, st)
+        metrics = ensemble_metrics(case, ds, walls, pairs, per_particle)
+        r = np.hypot(ds["x_rel"].to_numpy(), ds["y_rel"].to_numpy())[:, t >= case.window_start]
+        profile = radial_profile(case, r, np.pi / 6 * ds["diameter"].to_numpy() ** 3)
+    timing = {
+        "backend": "compiled-swarm", "integrate_s": wall,
+        "particle_steps": int(counters[:, C_STEPS].sum()), "rhs_evaluations": int(counters[:, C_RHS].sum()),
+        "contact_steps": int(counters[:, C_CONTACT_STEPS].sum()),
+        "wall_contacts": len(walls), "pair_contacts": len(pairs),
+        "macro_steps": int(diagnostics[D_MACRO_STEPS]), "groups": int(diagnostics[D_GROUPS]),
+        "grouped_particle_steps": int(diagnostics[D_GROUPED_PARTICLES]),
+        "largest_group": int(diagnostics[D_LARGEST_GROUP]), "missed_contacts": int(diagnostics[D_MISSED_CONTACTS]),
+    }
+    warnings = []
+    if diagnostics[D_MISSED_CONTACTS]:
+        warnings.append(f"{int(diagnostics[D_MISSED_CONTACTS])} pair overlaps were found at a macro step's end that "
+                        "its neighbour skin did not foresee (their onset was not resolved): lower swarm.macro_step")
+    return SwarmResult(case=case, status=name, t_final=t_final, dataset=ds, wall_contacts=walls, pair_contacts=pairs,
+                       metrics=metrics, per_particle=per_particle, profile=profile, timing=timing, warnings=warnings)

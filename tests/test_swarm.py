@@ -1,0 +1,199 @@
+"""The swarm: one particle is the single-particle run, pair contacts follow Hertz and honour the
+restitution with momentum conserved, a dilute swarm gives the single-particle metrics, and a
+homogeneous suspension settles as Richardson and Zaki found (docs/model.md §7)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import VACUUM
+from orelift.config import ConfigError, load_case
+from orelift.physics.contact import equivalent_modulus, hertz_contact_time
+from orelift.simulate import simulate
+from orelift.swarm.result import open_swarm
+from orelift.swarm.simulate import simulate_swarm
+
+D_P, RHO_P = 0.015, 2000.0
+METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
+
+
+def test_one_particle_is_the_single_particle_run():
+    """Trajectory and metrics of a swarm of one equal simulate()'s (to 1e-9; in fact bit for bit:
+    a lone particle is never interrupted)."""
+    case = load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 10, "run.samples_per_period": 40,
+                            "release.x": 0.01})
+    swarm = simulate_swarm(case)
+    single = simulate(case)
+    assert swarm.ok and single.ok and swarm.dataset.sizes["particle"] == 1
+    t = swarm.dataset["time"].to_numpy()
+    idx = np.searchsorted(single.dataset["time"].to_numpy(), t)
+    ref = single.dataset["particle_position"].to_numpy()[idx]
+    got = np.column_stack([swarm.dataset[v].to_numpy()[0] for v in ("x", "y", "z")])
+    assert np.abs(got - ref).max() <= 1e-9 * np.abs(ref).max()
+    for k in METRICS + ("phase",):
+        assert swarm.per_particle[k][0] == pytest.approx(single.metrics[k], rel=1e-9, abs=1e-12)
+    assert swarm.metrics["wall_collisions_per_particle_per_period"] == single.metrics["collisions_per_period"]
+
+
+def head_on(speed, restitution, normal_force):
+    """Two spheres on the axis of a still riser, closing along z at ``speed``, fluid forces off."""
+    case = load_case(None, {**VACUUM, "swarm.count": 2, "riser.motion.amplitude": 0.0, "riser.diameter": 0.5,
+                            "riser.motion.frequency": 40.0, "run.periods": 2, "swarm.length": 0.5,
+                            "contact.restitution": restitution, "contact.normal_force": normal_force})
+    gap = 0.5 * speed * 0.01  # they meet after 10 ms
+    res = simulate_swarm(case, [[0, 0, 0.1], [0, 0, 0.1 + D_P + gap]], [[0, 0, speed / 2], [0, 0, -speed / 2]])
+    return case, res
+
+
+@pytest.mark.parametrize("normal_force", ["clipped", "attractive"])
+@pytest.mark.parametrize("speed", [0.1, 0.5, 2.0])
+def test_head_on_pair_restitution_and_momentum(speed, normal_force):
+    case, res = head_on(speed, 0.76, normal_force)
+    assert res.ok
+    (row,) = res.pair_contacts.itertuples()
+    assert row.impact_normal_speed == pytest.approx(speed, rel=1e-6)
+    assert row.rebound_normal_speed / row.impact_normal_speed == pytest.approx(0.76, abs=0.002)
+    assert row.steps >= 50
+    vz = res.dataset["vz"].to_numpy()
+    assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()  # equal masses
+
+
+@pytest.mark.parametrize("speed", [0.1, 2.0])
+def test_elastic_pair_contact_time_and_overlap_are_hertz(speed):
+    """e = 1: contact time 2.868 (M^2/(R E^2 v))^(1/5) and peak overlap (15 M v^2/(16 E sqrt R))^(2/5)
+    of two spheres (R = d/4, M = m/2, E_eq of two particles) within 1 %."""
+    _, res = head_on(speed, 1.0, "clipped")
+    (row,) = res.pair_contacts.itertuples()
+    m = RHO_P * math.pi / 6 * D_P ** 3
+    e_eq = equivalent_modulus(60e9, 0.26, 60e9, 0.26)
+    assert row.duration == pytest.approx(hertz_contact_time(m / 2, D_P / 4, e_eq, speed), rel=0.01)
+    peak = (15 * (m / 2) * speed ** 2 / (16 * e_eq * math.sqrt(D_P / 4))) ** 0.4
+    assert row.max_overlap == pytest.approx(peak, rel=0.01)
+
+
+@pytest.mark.parametrize("angle", [15.0, 45.0, 75.0])
+def test_oblique_pair_impacts_never_gain_energy(angle):
+    """Frictional oblique impacts (impact angle to the line of centres) lose kinetic energy and
+    keep the momentum."""
+    case = load_case(None, {**VACUUM, "swarm.count": 2, "riser.motion.amplitude": 0.0, "riser.diameter": 0.5,
+                            "riser.motion.frequency": 40.0, "run.periods": 2, "swarm.length": 0.5,
+                            "contact.friction": 0.3, "contact.restitution": 0.9})
+    a = math.radians(angle)
+    v = 1.0
+    offset = D_P * math.sin(a)  # lateral offset of the centres at contact: impact angle a
+    res = simulate_swarm(case, [[0, 0, 0.1], [offset, 0, 0.1 + D_P * math.cos(a) + 0.005]],
+                         [[0, 0, v / 2], [0, 0, -v / 2]])
+    assert res.ok and len(res.pair_contacts) == 1
+    ds = res.dataset
+    vel = np.stack([ds[c].to_numpy() for c in ("vx", "vy", "vz")], axis=-1)  # (particle, time, 3)
+    rel0, rel1 = vel[0, 0] - vel[1, 0], vel[0, -1] - vel[1, -1]
+    assert rel1 @ rel1 < rel0 @ rel0  # relative kinetic energy (equal masses) only falls
+    assert np.abs(vel[:, -1].sum(axis=0) - vel[:, 0].sum(axis=0)).max() < 1e-12
+
+
+def test_dilute_swarm_gives_the_single_particle_metrics():
+    """At 0.1 % solids the particles settle to the single particle's periodic motion: the swarm's
+    mean of each metric (30)-(34) within 1 % (the collision phase within 0.01 of a period). The
+    suspension's drag and buoyancy at this fraction raise v_pz,ave by 0.3-1 % (each particle
+    feels the local fraction, its own volume included); without them every particle's metrics
+    are the single particle's to 1e-5."""
+    base = {"riser.motion.frequency": 1.5, "run.samples_per_period": 40}
+    single = simulate(load_case(None, base))
+    for extra, tol in (({}, 0.01), ({"swarm.voidage_drag": "none", "swarm.buoyancy": "fluid"}, 1e-5)):
+        res = simulate_swarm(load_case(None, {**base, "swarm.concentration": 0.001, "swarm.length": 2.0, **extra}))
+        assert res.ok and res.metrics["particles"] == 9
+        for k in METRICS:
+            values = res.per_particle[k] if tol < 1e-3 else res.metrics["per_particle"][k]["mean"]
+            assert np.allclose(values, single.metrics[k], rtol=tol), k
+        assert np.allclose(res.per_particle["phase"], single.metrics["phase"], atol=0.01)
+
+
+def settling(concentration, buoyancy="mixture"):
+    """Settling velocity of a homogeneous periodic suspension in still fluid, d/D = 0.04, in the
+    frame of zero net volume flux."""
+    case = load_case(None, {"riser.diameter": 0.375, "riser.axial_velocity": 0.0, "riser.motion.amplitude": 0.0,
+                            "riser.motion.frequency": 2.0, "run.periods": 2, "run.averaging_periods": 1,
+                            "swarm.concentration": concentration, "swarm.buoyancy": buoyancy,
+                            "swarm.length": 0.05 if concentration > 0.01 else 1.0})
+    res = simulate_swarm(case)
+    assert res.ok
+    return res.metrics["settling_velocity_zero_flux_frame"], res.metrics["solids_fraction"]
+
+
+def terminal_velocity_in_the_pipe():
+    """The isolated particle's terminal velocity with the drag's wall factor of d/D = 0.04."""
+    from scipy.optimize import brentq
+    from orelift.core.params import P_K, P_KF1, P_KF2, pack
+    from orelift.physics.drag import DRAG_PAPER, drag_factor_walls
+
+    p, _, _ = pack(load_case(None, {"riser.diameter": 0.375}))
+    vol = math.pi / 6 * D_P ** 3
+    drag = lambda w: 3 * math.pi * 1e-3 * D_P * drag_factor_walls(DRAG_PAPER, 1e3 * D_P * w / 1e-3, p[P_K], p[P_KF1], p[P_KF2]) * w
+    return brentq(lambda w: drag(w) - (RHO_P - 1000.0) * vol * 9.81, 1e-6, 10.0, xtol=1e-14)
+
+
+def test_hindered_settling_follows_richardson_zaki():
+    """5-30 % solids: with the mixture's buoyancy the fitted exponent is Richardson-Zaki's 2.39 +- 0.15;
+    with the pure fluid's about chi/2 = 1.8 (too little hindrance); a dilute swarm (0.1 %) settles
+    at the single particle's terminal velocity within 2 %."""
+    v_t = terminal_velocity_in_the_pipe()
+    dilute, _ = settling(0.001)
+    assert dilute == pytest.approx(v_t, rel=0.02)
+    for buoyancy, low, high in (("mixture", 2.24, 2.54), ("fluid", 1.6, 2.0)):
+        eps, v = [], []
+        for phi in (0.05, 0.1, 0.2, 0.3):
+            vs, fraction = settling(phi, buoyancy)
+            eps.append(1 - fraction)
+            v.append(vs)
+        n = np.polyfit(np.log(eps), np.log(np.array(v) / v_t), 1)[0]
+        assert low <= n <= high, (buoyancy, n)
+
+
+def test_zarr_store_round_trip(tmp_path):
+    case = load_case(None, {"swarm.count": 3, "run.periods": 2, "riser.motion.frequency": 1.5})
+    res = simulate_swarm(case)
+    path = tmp_path / "swarm.zarr"
+    res.save(path)
+    ds, summary = open_swarm(path)
+    assert ds.sizes["particle"] == 3 and ds.attrs["featureType"] == "trajectory"
+    np.testing.assert_array_equal(ds["z"].to_numpy(), res.dataset["z"].to_numpy())
+    assert summary["status"] == "ok" and summary["particles"] == 3
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # nothing half-written
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"swarm.count": 3, "swarm.concentration": 0.1}, "give one of them"),
+    ({"swarm.count": 3, "forces.history": True}, "forces.history"),
+    ({"swarm.count": 3, "swarm.length": 0.03}, "3 d_max"),
+    ({"swarm.count": 3, "swarm.size.distribution": "uniform", "swarm.size.low": 0.01, "swarm.size.high": 0.2},
+     "does not fit the pipe"),
+    ({"swarm.concentration": 0.5}, "swarm.concentration"),
+    ({"swarm.count": 3, "swarm.size.distribution": "normal"}, "std is required"),
+])
+def test_bad_swarm_configurations_are_refused(overrides, words):
+    with pytest.raises(ConfigError, match=words):
+        load_case(None, overrides)
+
+
+def test_distribution_far_outside_the_pipe_is_refused():
+    case = load_case(None, {"swarm.count": 3, "swarm.size.distribution": "normal", "swarm.size.std": 0.2})
+    with pytest.raises(ConfigError, match="keeps only"):
+        simulate_swarm(case)
+
+
+def test_too_dense_for_random_placement_is_refused():
+    case = load_case(None, {"swarm.concentration": 0.35, "swarm.length": 0.1, "riser.diameter": 0.04})
+    with pytest.raises(ConfigError, match="too dense"):
+        simulate_swarm(case)
+
+
+def test_size_distributions_are_reproducible_and_truncated():
+    from orelift.swarm.population import population
+
+    case = load_case(None, {"swarm.count": 400, "swarm.size.distribution": "lognormal", "swarm.size.sigma": 0.3,
+                            "swarm.seed": 7})
+    d1, _ = population(case)
+    d2, _ = population(case)
+    np.testing.assert_array_equal(d1, d2)
+    assert d1.max() < case.riser.diameter and np.median(d1) == pytest.approx(0.015, rel=0.05)
