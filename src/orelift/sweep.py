@@ -30,6 +30,10 @@ GROUPS = {"f_star": "f_star", "a_star": "a_star", "beta": "beta", "lambda": "lam
 EVENT_SUMMARY = ("n_contacts", "max_impact_normal_speed", "mean_impact_normal_speed", "max_overlap",
                  "mean_contact_duration")
 REGIME_NUMBERS = ("recurrence_error", "lyapunov_per_period", "contact_fraction")  # with regime, period, walls, symmetric
+# a swarm's ensemble metrics (``orelift.swarm.result.ensemble_metrics``), stored for every case (NaN for one particle)
+SWARM_SPREADS = {"mean_wall_impact_speed": "wall_impact_speed", "mean_pair_impact_speed": "pair_impact_speed"}
+SWARM_NAMES = ("particles", "solids_fraction", "transport_velocity_over_U", "solids_flux",
+               "wall_collisions_per_particle_per_period", "pair_collisions_per_particle_per_period", *SWARM_SPREADS)
 
 
 class Range(BaseModel):
@@ -147,33 +151,65 @@ def validate_spec(spec: SweepSpec) -> list[dict]:
 
 
 def run_chunk(spec_json: str, start: int, stop: int) -> dict:
-    """Worker task: run cases [start, stop) of the spec; returns plain arrays."""
+    """Worker task: run cases [start, stop) of the spec (single particles in one batch, swarms
+    one by one); returns plain arrays."""
     import numba
 
-    from orelift.atlas import lyapunov_regimes, regime_fields
+    from orelift.atlas import lyapunov_regimes
     from orelift.simulate import simulate_many
+    from orelift.swarm.simulate import simulate_swarm
 
     numba.set_num_threads(1)  # one process per core
     spec = SweepSpec.model_validate_json(spec_json)
-    rows = grid(spec)[start:stop]
-    results = simulate_many([build_case(spec, r) for r in rows], keep="metrics")
-    out = {"start": start, "stop": stop, "status": [r.status for r in results]}
-    regimes = [regime_fields(g) for g in (lyapunov_regimes(results) if spec.lyapunov else [r.regime for r in results])]
-    for key in ("regime", "period", "walls", "symmetric", *REGIME_NUMBERS):
-        out[key] = [g[key] for g in regimes]
-    for key in WEAR_NAMES:
-        out[key] = [r.wear[key] if r.wear else np.nan for r in results]
-    for m in METRIC_NAMES:
-        out[m] = [np.nan if r.metrics is None else float(r.metrics[m]) for r in results]
-    out["settle_drift"] = [r.settle_drift for r in results]
-    out["steps"] = [r.timing["steps"] for r in results]
-    ev = [r.events for r in results]
-    out["n_contacts"] = [len(e) for e in ev]
-    out["max_impact_normal_speed"] = [e["impact_normal_speed"].max() if len(e) else np.nan for e in ev]
-    out["mean_impact_normal_speed"] = [e["impact_normal_speed"].mean() if len(e) else np.nan for e in ev]
-    out["max_overlap"] = [e["max_overlap"].max() if len(e) else np.nan for e in ev]
-    out["mean_contact_duration"] = [e["duration"].mean() if len(e) else np.nan for e in ev]
+    cases = [build_case(spec, r) for r in grid(spec)[start:stop]]
+    single = [i for i, c in enumerate(cases) if not c.is_swarm]
+    results = simulate_many([cases[i] for i in single], keep="metrics")
+    regimes = lyapunov_regimes(results) if spec.lyapunov else [r.regime for r in results]
+    rows: list[dict] = [{}] * len(cases)
+    for i, r, g in zip(single, results, regimes):
+        rows[i] = _single_fields(r, g)
+    for i, c in enumerate(cases):
+        if c.is_swarm:
+            rows[i] = _swarm_fields(simulate_swarm(c))
+    keys = sorted(set().union(*rows))
+    out = {"start": start, "stop": stop}
+    for key in keys:
+        out[key] = [row.get(key, np.nan) for row in rows]
     return out
+
+
+def _single_fields(r, regime) -> dict:
+    """One single-particle result as the store's fields."""
+    from orelift.atlas import regime_fields
+
+    e = r.events
+    row = {"status": r.status, "settle_drift": r.settle_drift, "steps": r.timing["steps"], **regime_fields(regime)}
+    row.update({m: np.nan if r.metrics is None else float(r.metrics[m]) for m in METRIC_NAMES})
+    row.update({k: r.wear[k] if r.wear else np.nan for k in WEAR_NAMES})
+    row.update({k: np.nan for k in SWARM_NAMES})
+    row.update({"n_contacts": len(e), "max_impact_normal_speed": e["impact_normal_speed"].max() if len(e) else np.nan,
+                "mean_impact_normal_speed": e["impact_normal_speed"].mean() if len(e) else np.nan,
+                "max_overlap": e["max_overlap"].max() if len(e) else np.nan,
+                "mean_contact_duration": e["duration"].mean() if len(e) else np.nan})
+    return row
+
+
+def _swarm_fields(r) -> dict:
+    """One swarm result as the store's fields: the per-particle metrics' means and the ensemble's."""
+    from orelift.atlas import regime_fields
+
+    m, e = r.metrics or {}, r.wall_contacts
+    row = {"status": r.status, "settle_drift": np.nan, "steps": r.timing["particle_steps"], **regime_fields(None)}
+    per = m.get("per_particle") or {}
+    row.update({k: per[k]["mean"] if k in per else np.nan for k in METRIC_NAMES})
+    row.update({k: np.nan for k in WEAR_NAMES})
+    row.update({k: float(m[k]) if k in m else np.nan for k in SWARM_NAMES if k not in SWARM_SPREADS})
+    row.update({k: m[src]["mean"] if src in m else np.nan for k, src in SWARM_SPREADS.items()})
+    row.update({"n_contacts": len(e), "max_impact_normal_speed": e["impact_normal_speed"].max() if len(e) else np.nan,
+                "mean_impact_normal_speed": e["impact_normal_speed"].mean() if len(e) else np.nan,
+                "max_overlap": e["max_overlap"].max() if len(e) else np.nan,
+                "mean_contact_duration": e["duration"].mean() if len(e) else np.nan})
+    return row
 
 
 def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
@@ -190,7 +226,7 @@ def _layout(spec: SweepSpec, rows: list[dict]) -> xr.Dataset:
         data[key] = ("case", vals)
     for m in (*METRIC_NAMES, "settle_drift", *(EVENT_SUMMARY if "events" in spec.keep else ())):
         data[m] = ("case", np.full(n, np.nan))
-    for m in (*REGIME_NUMBERS, *WEAR_NAMES):
+    for m in (*REGIME_NUMBERS, *WEAR_NAMES, *SWARM_NAMES):
         data[m] = ("case", np.full(n, np.nan))
     data["steps"] = ("case", np.zeros(n, dtype=np.int64))
     data["period"] = ("case", np.full(n, -1, dtype=np.int64))
@@ -210,7 +246,7 @@ def _write(store: Path, result: dict, keep_events: bool):
     a, b = result["start"], result["stop"]
     region = {"case": slice(a, b)}
     names = [*METRIC_NAMES, "settle_drift", "steps", "period", "symmetric", *REGIME_NUMBERS, *WEAR_NAMES,
-             *(EVENT_SUMMARY if keep_events else ())]
+             *SWARM_NAMES, *(EVENT_SUMMARY if keep_events else ())]
     part = xr.Dataset({k: ("case", np.asarray(result[k])) for k in names})
     for k in ("status", "regime", "walls"):
         part[k] = ("case", np.array(result[k], dtype=object))  # variable-length strings
