@@ -3,7 +3,10 @@
     python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--json]
 
 The paper's particle (d = 0.015 m, beta = 2) in a 1 m periodic section of the riser (D = 0.1 m),
-f D/U = 0.15, A/D = 1, for ``--periods`` periods. Per count: integration wall time
+f D/U = 0.15, A/D = 1, for ``--periods`` periods; above 500 particles the section grows to keep
+500 per metre (11 % solids: 2000 particles in 1 m would be 45 %, beyond random placement). The
+fluid forces are held through the contact steps (``solver.contact_fluid_forces = "held"``;
+``--every-stage`` evaluates them at every stage). Per count: integration wall time
 (``SwarmResult.timing["integrate_s"]``, warm: the kernel is compiled by a first small run),
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved, and the cost per particle
@@ -17,18 +20,21 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import statistics
 
 import numba
 
 from orelift.config import load_case
+from orelift.simulate import simulate
 from orelift.swarm.simulate import simulate_swarm
 
 LAMMPS_CHUTE = 2e7  # particle-steps / s / core
 BASE = {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.length": 1.0}
 
 
-def run(count: int, periods: float) -> dict:
-    case = load_case(None, {**BASE, "swarm.count": count, "run.periods": periods})
+def run(count: int, periods: float, fluid: str) -> dict:
+    case = load_case(None, {**BASE, "swarm.count": count, "run.periods": periods, "swarm.length": max(1.0, count / 500),
+                            "solver.contact_fluid_forces": fluid})
     res = simulate_swarm(case)
     t = res.timing
     cores = numba.get_num_threads()
@@ -37,6 +43,7 @@ def run(count: int, periods: float) -> dict:
         "wall_s": t["integrate_s"], "particle_steps": t["particle_steps"],
         "particle_steps_per_s": t["particle_steps"] / t["integrate_s"],
         "particle_steps_per_s_per_core": t["particle_steps"] / t["integrate_s"] / cores,
+        "section_length_m": case.swarm.length, "steps_in_groups_share": t["particle_steps_in_groups"] / t["particle_steps"],
         "wall_contacts": t["wall_contacts"], "pair_contacts": t["pair_contacts"], "macro_steps": t["macro_steps"],
         "largest_group": t["largest_group"], "missed_contacts": t["missed_contacts"],
         "cost_per_particle_period_s": t["integrate_s"] / count / periods,
@@ -48,11 +55,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--counts", type=int, nargs="+", default=[1, 50, 200, 500, 2000])
     ap.add_argument("--periods", type=float, default=10.0)
+    ap.add_argument("--every-stage", action="store_true", help="fluid forces at every stage of a contact step")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    run(2, 1.0)  # compile (or load) the kernels
-    rows = [run(n, args.periods) for n in sorted(set([1] + args.counts))]
-    single = rows[0]["cost_per_particle_period_s"]
+    fluid = "every_stage" if args.every_stage else "held"
+    run(2, 1.0, fluid)  # compile (or load) the kernels
+    rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
+    lone = load_case(None, {**BASE, "run.periods": args.periods})
+    simulate(lone)  # warm
+    single = statistics.median(simulate(lone).timing["integrate_s"] for _ in range(5)) / args.periods
     for r in rows:
         r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
     growth = None
@@ -60,16 +71,19 @@ def main() -> None:
     if 50 in by_n and 2000 in by_n:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
         growth = {"time_ratio_2000_over_50": by_n[2000]["wall_s"] / by_n[50]["wall_s"],
                   "n_log_n_ratio": 40 * math.log(2000) / math.log(50)}
-    report = {"machine_cores": numba.get_num_threads(), "periods": args.periods, "rows": rows, "growth": growth,
+    report = {"machine_cores": numba.get_num_threads(), "periods": args.periods, "contact_fluid_forces": fluid,
+              "single_particle_core_s_per_period": single, "rows": rows, "growth": growth,
               "lammps_chute_particle_steps_per_s_per_core": LAMMPS_CHUTE}
     if args.json:
         print(json.dumps(report, indent=2))
         return
-    print(f"{'N':>6} {'phi':>6} {'wall s':>8} {'steps/s/core':>13} {'wall c.':>8} {'pair c.':>8} {'cost/single':>11}")
+    print(f"single-particle core: {1e3 * single:.2f} ms per period; fluid forces in contact steps: {fluid}")
+    print(f"{'N':>6} {'phi':>6} {'wall s':>8} {'steps/s/core':>13} {'in groups':>9} {'wall c.':>8} {'pair c.':>8} "
+          f"{'cost/single':>11}")
     for r in rows:
         print(f"{r['particles']:>6} {r['solids_fraction'] or 0:>6.3f} {r['wall_s']:>8.2f} "
-              f"{r['particle_steps_per_s_per_core']:>13.3g} {r['wall_contacts']:>8} {r['pair_contacts']:>8} "
-              f"{r['cost_relative_to_single']:>11.2f}")
+              f"{r['particle_steps_per_s_per_core']:>13.3g} {r['steps_in_groups_share']:>9.2f} {r['wall_contacts']:>8} "
+              f"{r['pair_contacts']:>8} {r['cost_relative_to_single']:>11.2f}")
     if growth:
         print(f"T(2000)/T(50) = {growth['time_ratio_2000_over_50']:.1f} (N log N: {growth['n_log_n_ratio']:.1f})")
     print(f"anchor: LAMMPS granular chute ~{LAMMPS_CHUTE:.0e} particle-steps/s/core (Hooke contacts, no fluid)")

@@ -460,8 +460,6 @@ class Case(_Section):
             ("solver.mode", self.solver.mode != "adaptive", "a swarm's contacts are stepped adaptively"),
             ("forces.history", self.forces.history, "the history force is not in the swarm's cluster integration"),
             ("forces.rotation", self.forces.rotation, "spin is not in the swarm's cluster integration"),
-            ("solver.contact_fluid_forces", self.solver.contact_fluid_forces != "every_stage",
-             "the swarm's clusters evaluate the fluid at every stage"),
         ):
             if bad:
                 raise ValueError(f"{key} = {_value(self, key)!r} cannot be used with a swarm ({why})")

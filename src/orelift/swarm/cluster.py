@@ -21,7 +21,7 @@ from orelift.core.integrator import (
     close_record, hertz_step, open_record,
 )
 from orelift.core.params import (
-    N_STATE, O_ADDED_MASS, O_CLIPPED, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P, P_RTOL,
+    N_STATE, O_ADDED_MASS, O_CLIPPED, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P, P_RTOL,
     T_CONTACT,
 )
 from orelift.core.rhs import force_terms, overlap
@@ -78,14 +78,15 @@ def pair_stiffness(ra, rb, ma, mb, material):
 
 @kernel
 def _rhs(t, yy, dy, members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length, clipped,
-         masses, hist, hs):
+         masses, hist, hs, fresh):
     """Derivative of the cluster's stacked state: each member's equation of motion with its wall
-    contact while that is open (``orelift.core.rhs.force_terms``), plus the forces of the open
-    pair contacts (Newton's third law) and the rates of their tangential springs."""
+    contact while that is open (``orelift.core.rhs.force_terms``; with ``fresh`` False the fluid
+    forces held from the last fresh call), plus the forces of the open pair contacts (Newton's
+    third law) and the rates of their tangential springs."""
     n_m = members.shape[0]
     for m in range(n_m):
         force_terms(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[members[m]], o, motion, wall_open[m] != 0, terms[m],
-                    dy[m * N_STATE:(m + 1) * N_STATE], hist, hs[m])
+                    dy[m * N_STATE:(m + 1) * N_STATE], hist, hs[m], fresh)
     zero = np.zeros(3)
     xb = np.empty(3)
     base = n_m * N_STATE
@@ -261,18 +262,21 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     h_free = p_all[members[0], P_H_FREE]
     t = t0
     _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length, clipped,
-         masses, hist, hs)
+         masses, hist, hs, True)
     for m in range(n_m):
         force0[m] = terms[m, T_CONTACT]
+    hold_option = o[O_HOLD_FLUID] == 1
     i_out = int(st[members[0], ST_I_OUT])
     code = status.OK
     while t < t1:
         # the step: free-flight limit, and t_c/N through the first t_c of each contact and where one may begin
         h = min(h, h_free, t1 - t)
+        contact_step = False  # a contact is open or may begin within the step
         for m in range(n_m):
             i = members[m]
             ym = yy[m * N_STATE:(m + 1) * N_STATE]
             if wall_open[m]:
+                contact_step = True
                 ev = events[i, int(st[i, ST_N_EV]) - 1]
                 if t - ev[E_T_START] <= SUSTAINED_CONTACT * ev[E_T_HERTZ]:
                     h = min(h, ev[E_T_HERTZ] / n_steps_contact)
@@ -281,9 +285,11 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
                 approach = -((ym[3] - vwx) * nx + (ym[4] - vwy) * ny + (ym[5] - vwz) * nz)
                 if approach > 0.0 and wall_in[m] > -2.0 * h * approach:
                     h = min(h, hertz_step(p_all[i], o, approach)[1])
+                    contact_step = True
         for q in range(n_p):
             a, b = pairs[q, 0], pairs[q, 1]
             if pair_rec[q] >= 0:
+                contact_step = True
                 ev = pair_events[members[a], pair_rec[q]]
                 if t - ev[PE_T_START] <= SUSTAINED_CONTACT * ev[PE_T_HERTZ]:
                     h = min(h, ev[PE_T_HERTZ] / n_steps_contact)
@@ -294,7 +300,10 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
             if vn > 0.0 and pair_in[q] > -2.0 * h * vn:
                 _, _, meq, r_eq = pair_stiffness(ra, rb, masses[a], masses[b], material)
                 h = min(h, hertz_contact_time(meq, r_eq, material[PM_E_EQ], vn) / n_steps_contact)
-        # one Dormand-Prince step of the whole cluster
+                contact_step = True
+        # one Dormand-Prince step of the whole cluster; on a contact step (held to t_c/N) the fluid
+        # forces of stages 1-5 may be held at the step start's (``solver.contact_fluid_forces``)
+        hold = hold_option and contact_step
         for s in range(1, 7):
             for c in range(n):
                 ystage[c] = yy[c]
@@ -303,7 +312,7 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
                 for c in range(n):
                     ystage[c] += f * k[j, c]
             _rhs(t + C[s] * h, ystage, k[s], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec,
-                 material, length, clipped, masses, hist, hs)
+                 material, length, clipped, masses, hist, hs, not (hold and s < 6))
         for c in range(n):
             ynew[c] = ystage[c]
         err = 0.0
@@ -323,6 +332,9 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
             if t + h == t:
                 code = status.STEP_SIZE_UNDERFLOW
                 break
+            if hold:  # stage 6 left the fluid rows at t + h: back to the step start's
+                _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material,
+                     length, clipped, masses, hist, hs, True)
             continue
         # the first contact to start or end inside the step cuts it there
         theta_cut = 1.0
@@ -408,7 +420,7 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
         h_step = theta_cut * h
         t = t_new
         _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length,
-             clipped, masses, hist, hs)
+             clipped, masses, hist, hs, True)
         # step records
         for m in range(n_m):
             i = members[m]

@@ -16,7 +16,7 @@ from orelift._jit import kernel
 from orelift.core import status
 from orelift.core.geometry import axis, wall
 from orelift.core.integrator import (
-    ST_CODE, ST_FLUID_AT_T, ST_IN_PHASE, advance, start,
+    C_STEPS, ST_CODE, ST_FLUID_AT_T, ST_IN_PHASE, advance, start,
 )
 from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE, T_CONTACT
 from orelift.core.rhs import force_terms
@@ -24,8 +24,8 @@ from orelift.swarm.cluster import PE_T_END, advance_cluster
 from orelift.swarm.neighbours import neighbour_pairs
 
 # diagnostics of a run
-(D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS) = range(5)
-N_DIAGNOSTICS = 5
+(D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS, D_GROUP_STEPS) = range(6)
+N_DIAGNOSTICS = 6
 
 # the macro step is halved, down to this fraction of swarm.macro_step, while a group not held
 # together by contacts is larger than ``max_group``
@@ -102,12 +102,23 @@ def local_voidage(z, volumes, pipe_radius, length, slab):
 
 
 @kernel
+def wall_rebound(t, dt, y, st_row, p, o, motion):
+    """A bound on the velocity change a wall contact can give a particle within dt: twice its
+    speed relative to the wall (no impact raises that speed; the normal part alone proved too
+    optimistic for particles sliding in a wall layer, whose friction and neighbours turn them),
+    where it is in contact or may reach the wall within dt; else 0."""
+    delta, _, _, _, vwx, vwy, vwz = wall(t, y, p, o, motion)
+    speed = math.sqrt((y[3] - vwx) ** 2 + (y[4] - vwy) ** 2 + (y[5] - vwz) ** 2)
+    if st_row[ST_IN_PHASE] != 0.0 or delta > -dt * speed:
+        return 2.0 * speed
+    return 0.0
+
+
+@kernel
 def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
     """A bound on every particle's speed relative to the swarm's mean velocity over the next
     ``dt``: its speed now plus its fluid-driven acceleration (relative to the mean) over dt, and
-    at least what a rebound off the wall could give it (the wall's velocity relative to the mean
-    plus the particle's speed relative to the wall, which no impact raises) where it may reach
-    the wall within dt. Fills ``pos`` with
+    what a rebound off the wall could add (``wall_rebound``). Fills ``pos`` with
     the centres relative to the axis, z wrapped into the section."""
     n = work.shape[0]
     mean_v = np.zeros(3)
@@ -132,9 +143,7 @@ def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
             speed += dt * math.sqrt((k[i, 0, 3] - mean_a[0]) ** 2 + (k[i, 0, 4] - mean_a[1]) ** 2
                                     + (k[i, 0, 5] - mean_a[2]) ** 2)
         bound = max(bound, speed)
-        to_wall = math.sqrt((y[3] - vcx) ** 2 + (y[4] - vcy) ** 2 + y[5] ** 2)
-        if wall(t, y, p_all[i], o, motion)[0] > -dt * to_wall:  # it may reach the wall within dt
-            bound = max(bound, math.sqrt((vcx - mean_v[0]) ** 2 + (vcy - mean_v[1]) ** 2 + mean_v[2] ** 2) + to_wall)
+        bound = max(bound, speed + wall_rebound(t, dt, y, st[i], p_all[i], o, motion))
     return max(bound, 1e-9)
 
 
@@ -168,9 +177,7 @@ def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
     for i in range(n):
         y = work[i, 0]
         _, _, vcx, vcy, _, _ = axis(t, y[2], motion)
-        to_wall = math.sqrt((y[3] - vcx) ** 2 + (y[4] - vcy) ** 2 + y[5] ** 2)
-        if st[i, ST_IN_PHASE] != 0.0 or wall(t, y, p_all[i], o, motion)[0] > -dt * to_wall:
-            rebound[i] = max(rebound[i], 2.0 * to_wall)
+        rebound[i] = max(rebound[i], wall_rebound(t, dt, y, st[i], p_all[i], o, motion))
     keep = np.zeros(pairs.shape[0], dtype=np.bool_)
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
@@ -254,6 +261,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
             local_pairs[pair_fill[g], 1] = local[pairs[q, 1]]
             pair_fill[g] += 1
         codes = np.zeros(n_groups, dtype=np.int64)
+        group_steps = np.zeros(n_groups, dtype=np.int64)  # particle-steps taken in groups
         for g in prange(n_groups):
             members = order[first[g]:first[g + 1]]
             if members.shape[0] == 1:
@@ -262,10 +270,13 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                         terms[i], hs[i], st[i])
                 codes[g] = int(st[i, ST_CODE])
             else:
+                for i in members:
+                    group_steps[g] -= counters[i, C_STEPS]
                 codes[g] = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]], radii,
                                            work[:, 0, :], p_all, o, motion, t_out, samples, events, counters, st,
                                            pair_events, n_pair_events, open_from, material, length, hist, hs, terms)
                 for i in members:  # the first stage of each member's own stepper
+                    group_steps[g] += counters[i, C_STEPS]
                     force_terms(t_next, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i],
                                 k[i, 0], hist, hs[i])
                     for c in range(3):
@@ -276,6 +287,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 code = codes[g]
             size = first[g + 1] - first[g]
             if size > 1:
+                diagnostics[D_GROUP_STEPS] += group_steps[g]
                 diagnostics[D_GROUPS] += 1
                 diagnostics[D_GROUPED_PARTICLES] += size
                 diagnostics[D_LARGEST_GROUP] = max(diagnostics[D_LARGEST_GROUP], size)

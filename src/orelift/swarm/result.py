@@ -25,7 +25,9 @@ from orelift.core.params import riser_motion
 from orelift.result import events_table, json_ready, motion_provenance
 from orelift.simulate import merge_contact_states
 from orelift.swarm import cluster as pc
-from orelift.swarm.driver import D_GROUPED_PARTICLES, D_GROUPS, D_LARGEST_GROUP, D_MACRO_STEPS, D_MISSED_CONTACTS
+from orelift.swarm.driver import (
+    D_GROUP_STEPS, D_GROUPED_PARTICLES, D_GROUPS, D_LARGEST_GROUP, D_MACRO_STEPS, D_MISSED_CONTACTS,
+)
 
 PAIR_COLUMNS = {
     # name: (pair record field, units, description)
@@ -262,7 +264,8 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
         "contact_steps": int(counters[:, C_CONTACT_STEPS].sum()),
         "wall_contacts": len(walls), "pair_contacts": len(pairs),
         "macro_steps": int(diagnostics[D_MACRO_STEPS]), "groups": int(diagnostics[D_GROUPS]),
-        "grouped_particle_steps": int(diagnostics[D_GROUPED_PARTICLES]),
+        "grouped_particle_macro_steps": int(diagnostics[D_GROUPED_PARTICLES]),
+        "particle_steps_in_groups": int(diagnostics[D_GROUP_STEPS]),
         "largest_group": int(diagnostics[D_LARGEST_GROUP]), "missed_contacts": int(diagnostics[D_MISSED_CONTACTS]),
     }
     warnings = []
