@@ -131,6 +131,27 @@ def _gap(t, y, p, o, motion, offset):
     return overlap(t, y, p, o, motion) + offset
 
 
+@kernel(inline="always")
+def illinois_point(a, b, ga, gb):
+    """The next trial point of the Illinois method in the bracket [a, b] with values ga, gb (the
+    false-position point, or the midpoint where round-off puts it outside)."""
+    m = (a * gb - b * ga) / (gb - ga)
+    return m if a < m < b else 0.5 * (a + b)
+
+
+@kernel(inline="always")
+def illinois_update(a, b, ga, gb, m, gm, side):
+    """The bracket after the trial (m, gm), halving the value kept on the same side twice running
+    (Dowell & Jarratt 1971). Returns (a, b, ga, gb, side)."""
+    if (gm < 0.0) == (ga < 0.0):
+        if side == -1:
+            gb *= 0.5
+        return m, b, gm, gb, -1
+    if side == 1:
+        ga *= 0.5
+    return a, m, ga, gm, 1
+
+
 @kernel
 def _locate(t, h, y, k, p, o, motion, offset, a, b, ga, gb, buf):
     """Root of overlap + offset on the dense output between theta = a and b (Illinois method);
@@ -139,23 +160,12 @@ def _locate(t, h, y, k, p, o, motion, offset, a, b, ga, gb, buf):
     for _ in range(200):
         if b - a < 1e-13:
             break
-        m = (a * gb - b * ga) / (gb - ga)
-        if not (a < m < b):
-            m = 0.5 * (a + b)
+        m = illinois_point(a, b, ga, gb)
         dense(y, k, h, m, buf)
         gm = _gap(t + m * h, buf, p, o, motion, offset)
         if gm == 0.0:
             return m, m
-        if (gm < 0.0) == (ga < 0.0):
-            a, ga = m, gm
-            if side == -1:
-                gb *= 0.5
-            side = -1
-        else:
-            b, gb = m, gm
-            if side == 1:
-                ga *= 0.5
-            side = 1
+        a, b, ga, gb, side = illinois_update(a, b, ga, gb, m, gm, side)
     return a, b
 
 
@@ -262,6 +272,21 @@ def close_record(ev, te, ye, p, o, motion):
 N_ST = 10
 
 
+@kernel(inline="always")
+def _store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code):
+    """The stepper's scalar state into its row ``st`` (``ST_*``)."""
+    st[ST_T] = t
+    st[ST_H] = h
+    st[ST_H_CONTACT] = h_contact
+    st[ST_IN_PHASE] = in_phase
+    st[ST_TOUCHING] = touching
+    st[ST_N_EV] = n_ev
+    st[ST_I_OUT] = i_out
+    st[ST_D_CUR] = d_cur
+    st[ST_FLUID_AT_T] = fluid_at_t
+    st[ST_CODE] = code
+
+
 @kernel
 def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_final):
     """Integrate from t = 0 to t_end; dense-output samples (state and history force) at ``t_out``
@@ -314,16 +339,9 @@ def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, ter
     while i_out < t_out.shape[0] and t_out[i_out] <= t:
         _sample(t, y, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
         i_out += 1
-    st[ST_T] = t
-    st[ST_H] = min(p[P_H_FREE], 1e-3 * (1.0 / p[P_FREQ]))
-    st[ST_H_CONTACT] = h_contact
-    st[ST_IN_PHASE] = in_phase
-    st[ST_TOUCHING] = touching
-    st[ST_N_EV] = n_ev
-    st[ST_I_OUT] = i_out
-    st[ST_D_CUR] = d_cur
-    st[ST_FLUID_AT_T] = True  # the fluid rows of ``terms`` are those at (t, y)
-    st[ST_CODE] = status.OK
+    # the fluid rows of ``terms`` are those at (t, y)
+    _store(st, t, min(p[P_H_FREE], 1e-3 * (1.0 / p[P_FREQ])), h_contact, in_phase, touching, n_ev, i_out, d_cur, True,
+           status.OK)
 
 
 @kernel
@@ -520,13 +538,4 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
 
     if t >= t_stop and h < h_uncut:  # the cut step: the next call goes on at the length before it
         h = h_uncut
-    st[ST_T] = t
-    st[ST_H] = h
-    st[ST_H_CONTACT] = h_contact
-    st[ST_IN_PHASE] = in_phase
-    st[ST_TOUCHING] = touching
-    st[ST_N_EV] = n_ev
-    st[ST_I_OUT] = i_out
-    st[ST_D_CUR] = d_cur
-    st[ST_FLUID_AT_T] = fluid_at_t
-    st[ST_CODE] = code
+    _store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code)

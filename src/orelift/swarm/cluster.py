@@ -1,11 +1,8 @@
-"""A cluster of particles that may touch within a macro step, integrated together: one
+"""A group of particles that may touch within a macro step, integrated together: one
 Dormand-Prince 5(4) step for all members, its error the largest of the members' norms, every
 member's wall contact and the pairs' contacts (``orelift.swarm.pair``) in the right-hand side,
-and the step held at t_c/N through every impact it may reach (docs/model.md §7.1).
-
-A pair contact's onset and end are taken where the surface gap changes sign between two steps
-(linear interpolation of the gap); with the step at t_c/N near the onset the speeds there are the
-impact's within the velocity change of one step outside the contact.
+each contact's start and end located on the dense output, and the step held at t_c/N through
+the first Hertz times of every impact (docs/model.md §7.1).
 """
 
 import math
@@ -18,7 +15,7 @@ from orelift.core.dopri import A, C, E, P, dense
 from orelift.core.integrator import (
     C_CONTACT_STEPS, C_RHS, C_STEPS, E_IMPULSE, E_MAX_OVERLAP, E_STEPS, E_T_HERTZ, E_T_START, ST_CODE, ST_D_CUR,
     ST_H, ST_H_CONTACT, ST_I_OUT, ST_IN_PHASE, ST_N_EV, ST_T, ST_TOUCHING, SUSTAINED_CONTACT,
-    close_record, hertz_step, open_record,
+    close_record, hertz_step, illinois_point, illinois_update, open_record,
 )
 from orelift.core.params import (
     N_STATE, O_ADDED_MASS, O_CLIPPED, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P, P_RTOL,
@@ -27,6 +24,7 @@ from orelift.core.params import (
 from orelift.core.rhs import force_terms, overlap
 from orelift.core.geometry import axis, wall
 from orelift.physics.contact import hertz_contact_time
+from orelift.swarm.neighbours import image_dz
 from orelift.swarm.pair import pair_contact
 
 # pair contact record (one row per contact of two particles)
@@ -42,13 +40,7 @@ PM_E_EQ, PM_G_EQ, PM_CN, PM_CT, PM_MU = range(5)
 
 
 @kernel
-def image_dz(dz, length):
-    """The z separation to the nearest periodic image."""
-    return dz - length * math.floor(dz / length + 0.5)
-
-
-@kernel
-def effective_mass(p, o):
+def accelerated_mass(p, o):
     """Mass that the pair force accelerates (with added mass: (rho_p + rho_f/2) V, eq. 2)."""
     vol = math.pi / 6.0 * p[P_DP] ** 3
     return (p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)) * vol
@@ -156,20 +148,9 @@ def _crossing(kind, idx, entering, interior, g0, g1, t, h, yy, k, members, pairs
             for _ in range(200):
                 if b - a < 1e-13:
                     break
-                mid = (a * gb - b * ga) / (gb - ga)
-                if not (a < mid < b):
-                    mid = 0.5 * (a + b)
+                mid = illinois_point(a, b, ga, gb)
                 gm = _inside(kind, idx, t, h, yy, k, mid, members, pairs, radii, p_all, o, motion, length, buf_a, buf_b)
-                if (gm < 0.0) == (ga < 0.0):
-                    a, ga = mid, gm
-                    if side == -1:
-                        gb *= 0.5
-                    side = -1
-                else:
-                    b, gb = mid, gm
-                    if side == 1:
-                        ga *= 0.5
-                    side = 1
+                a, b, ga, gb, side = illinois_update(a, b, ga, gb, mid, gm, side)
             return a if entering else b
         ga = gb
         lo = theta
@@ -240,7 +221,7 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     for m in range(n_m):
         i = members[m]
         yy[m * N_STATE:(m + 1) * N_STATE] = y_all[i, :N_STATE]
-        masses[m] = effective_mass(p_all[i], o)
+        masses[m] = accelerated_mass(p_all[i], o)
         wall_open[m] = st[i, ST_TOUCHING] != 0.0
         wall_in[m] = overlap(t0, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
         h = min(h, st[i, ST_H])

@@ -21,7 +21,7 @@ from orelift.core.integrator import (
 from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE, T_CONTACT
 from orelift.core.rhs import force_terms
 from orelift.swarm.cluster import PE_T_END, advance_cluster
-from orelift.swarm.neighbours import neighbour_pairs
+from orelift.swarm.neighbours import image_dz, neighbour_pairs
 
 # diagnostics of a run
 (D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS, D_GROUP_STEPS) = range(6)
@@ -167,8 +167,7 @@ def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
         i, j = pairs[q, 0], pairs[q, 1]
         yi, yj = work[i, 0], work[j, 0]
         dx, dy = yi[0] - yj[0], yi[1] - yj[1]
-        dz = yi[2] - yj[2]
-        dz -= length * math.floor(dz / length + 0.5)
+        dz = image_dz(yi[2] - yj[2], length)
         gaps[q] = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[i] - radii[j]
         speeds[q] = math.sqrt((yi[3] - yj[3]) ** 2 + (yi[4] - yj[4]) ** 2 + (yi[5] - yj[5]) ** 2)
         if gaps[q] < 0.0:

@@ -14,7 +14,7 @@ from orelift._jit import kernel
 
 
 @kernel
-def _image_dz(dz, length):
+def image_dz(dz, length):
     """The z separation to the nearest periodic image."""
     return dz - length * math.floor(dz / length + 0.5)
 
@@ -70,7 +70,7 @@ def neighbour_pairs(pos, radii, half_width, length, skin):
                             if j > i:
                                 dx = pos[j, 0] - pos[i, 0]
                                 dy = pos[j, 1] - pos[i, 1]
-                                dz = _image_dz(pos[j, 2] - pos[i, 2], length)
+                                dz = image_dz(pos[j, 2] - pos[i, 2], length)
                                 reach = radii[i] + radii[j] + skin
                                 if dx * dx + dy * dy + dz * dz <= reach * reach:
                                     if sweep == 1:
