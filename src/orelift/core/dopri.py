@@ -28,6 +28,19 @@ P = np.array([
 ])
 
 
+@kernel(inline="always")
+def stage_state(y, k, h, s, out):
+    """The state of stage s, y + h sum_j A[s, j] k[j], into ``out`` (the state index innermost:
+    independent updates instead of one dependent sum per component)."""
+    n = y.shape[0]
+    for i in range(n):
+        out[i] = y[i]
+    for j in range(s):
+        c = h * A[s, j]
+        for i in range(n):
+            out[i] += c * k[j, i]
+
+
 @kernel
 def dense(y, k, h, theta, out):
     """Quartic continuous extension on a step of size h from y with stages k (7 x n)."""

@@ -14,7 +14,7 @@ import numpy as np
 from orelift._jit import kernel
 from orelift.core import status
 from orelift.core.borrowed import borrowed
-from orelift.core.dopri import A, C, E, dense
+from orelift.core.dopri import A, C, E, dense, stage_state
 from orelift.core.params import (
     N_STATE, N_TERMS, S_HISTORY, S_SPIN, O_ADDED_MASS, O_HISTORY, O_IMPULSIVE, T_CONTACT, T_HISTORY, O_CLIPPED, O_CONTACT, O_FIXED_CONTACT_STEP, O_HOLD_FLUID, O_MAX_STEPS, O_WET,
     P_ATOL, P_CN, P_CONTACT_MARGIN, P_CONTACT_STEPS, P_DP, P_E_DRY, P_E_EQ, P_FREQ,
@@ -61,15 +61,8 @@ def _dopri_step(t, y, h, k, p, o, motion, in_contact, terms, ystage, ynew, hist,
     n = y.shape[0]
     for i in range(3):
         load[6 + i] = h * A[6, 0] * load[i] if in_contact else 0.0
-    # the state index innermost: independent updates instead of one dependent sum per component
-    # (5 % of the collision benchmark)
     for s in range(1, 7):
-        for i in range(n):
-            ystage[i] = y[i]
-        for j in range(s):
-            c = h * A[s, j]
-            for i in range(n):
-                ystage[i] += c * k[j, i]
+        stage_state(y, k, h, s, ystage)  # the state index innermost: 5 % of the collision benchmark
         if s == 6:
             for i in range(n):
                 ynew[i] = ystage[i]

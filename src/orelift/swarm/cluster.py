@@ -11,7 +11,7 @@ import numpy as np
 
 from orelift._jit import kernel
 from orelift.core import status
-from orelift.core.dopri import A, C, E, P, dense
+from orelift.core.dopri import C, E, P, dense, stage_state
 from orelift.core.integrator import (
     C_CONTACT_STEPS, C_RHS, C_STEPS, E_IMPULSE, E_MAX_OVERLAP, E_STEPS, E_T_HERTZ, E_T_START, ST_CODE, ST_D_CUR,
     ST_H, ST_H_CONTACT, ST_I_OUT, ST_IN_PHASE, ST_N_EV, ST_T, ST_TOUCHING, SUSTAINED_CONTACT,
@@ -286,12 +286,7 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
         # forces of stages 1-5 may be held at the step start's (``solver.contact_fluid_forces``)
         hold = hold_option and contact_step
         for s in range(1, 7):
-            for c in range(n):
-                ystage[c] = yy[c]
-            for j in range(s):
-                f = h * A[s, j]
-                for c in range(n):
-                    ystage[c] += f * k[j, c]
+            stage_state(yy, k, h, s, ystage)
             _rhs(t + C[s] * h, ystage, k[s], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec,
                  material, length, clipped, masses, hist, hs, not (hold and s < 6))
         for c in range(n):
