@@ -20,6 +20,7 @@ nav:
       - Sweeps: api/sweep.md
       - Regimes and the atlas: api/atlas.md
       - Wall load and wear: api/wear.md
+      - The swarm: api/swarm.md
       - Studies and the paper: api/paper.md
       - Validation: api/validation.md
 markdown_extensions:

@@ -30,9 +30,9 @@ COLUMNS = ("transport_velocity_over_U", "wall_collisions_per_particle_per_period
            "pair_collisions_per_particle_per_period", "mean_wall_impact_speed")
 
 
-def study(periods: float, length: float) -> pd.DataFrame:
+def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd.DataFrame:
     rows = []
-    for name, freq in CASES.items():
+    for name, freq in cases.items():
         base = {"riser.motion.frequency": freq, "run.periods": periods, "run.averaging_periods": max(1, int(periods // 2))}
         single = simulate(load_case(None, base))
         rows.append({"case": name, "sizes": "single", "solids_fraction": 0.0, "particles": 1,
@@ -42,7 +42,7 @@ def study(periods: float, length: float) -> pd.DataFrame:
                      "mean_wall_impact_speed": single.events["impact_normal_speed"].mean(), "missed_contacts": 0,
                      "integrate_s": single.timing["integrate_s"]})
         for sizes, extra in SPREADS.items():
-            for phi in FRACTIONS:
+            for phi in fractions:
                 res = simulate_swarm(load_case(None, {**base, **extra, "swarm.concentration": phi, "swarm.length": length}))
                 m = res.metrics
                 print(f"{name} {sizes} {phi:.2f}: {res.status}, {m['particles']} particles, "

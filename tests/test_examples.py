@@ -16,7 +16,8 @@ def example(name):
 
 
 def test_every_example_is_tested():
-    tested = {"reference_case", "figure_eight", "regime_map", "gondret_validation", "tabulated_motion"}
+    tested = {"reference_case", "figure_eight", "regime_map", "gondret_validation", "tabulated_motion",
+              "swarm_concentration"}
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -59,3 +60,13 @@ def test_tabulated_motion(tmp_path):
     assert summary["metric_period_s"] == pytest.approx(1 / 1.5, rel=1e-3)
     assert summary["metrics"]["collisions_per_period"] == 2 and summary["wear"]["max_thinning_mm_per_year"] > 0
     assert (tmp_path / "tabulated_motion.png").exists() and (tmp_path / "tabulated_motion_wear.png").exists()
+
+
+def test_swarm_concentration(tmp_path):
+    """The study's table at one small fraction: the single particle, then equal and spread sizes."""
+    module = example("swarm_concentration")
+    table = module.study(2, 0.3, fractions=(0.02,), cases={"collision": 1.5})
+    assert list(table["sizes"]) == ["single", "equal", "lognormal"]
+    assert (table["transport_velocity_over_U"] > 0.1).all() and (table["particles"][1:] > 1).all()
+    module.figure(table).savefig(tmp_path / "study.png")
+    assert (tmp_path / "study.png").stat().st_size > 10_000
