@@ -27,8 +27,8 @@ from orelift.swarm.neighbours import image_dz, neighbour_pairs
 (D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS, D_GROUP_STEPS) = range(6)
 N_DIAGNOSTICS = 6
 
-# the macro step is halved, down to this fraction of swarm.macro_step, while a group not held
-# together by contacts is larger than ``max_group``
+# the macro step is halved, down to this fraction of swarm.macro_step, while a group is larger
+# than ``max_group`` (a group held together by contacts cannot be split)
 MIN_MACRO_FRACTION = 1.0 / 64.0
 
 # the smallest voidage the drag correction is evaluated at (Di Felice's data reach eps ~ 0.4)
@@ -45,8 +45,9 @@ def _find(parent, i):
 
 @kernel
 def groups_of(n, pairs):
-    """Connected components of the pair graph: (order, start, local) with the particles of group
-    g at order[start[g]:start[g + 1]] ascending, and each particle's index within its group."""
+    """Connected components of the pair graph: (order, start, local, group) with the particles of
+    group g at order[start[g]:start[g + 1]] ascending, each particle's index within its group and
+    its group."""
     parent = np.arange(n)
     for q in range(pairs.shape[0]):
         a, b = _find(parent, pairs[q, 0]), _find(parent, pairs[q, 1])
