@@ -35,7 +35,7 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
     for name, freq in cases.items():
         base = {"riser.motion.frequency": freq, "run.periods": periods, "run.averaging_periods": max(1, int(periods // 2))}
         single = simulate(load_case(None, base))
-        rows.append({"case": name, "sizes": "single", "solids_fraction": 0.0, "particles": 1,
+        rows.append({"case": name, "sizes": "single", "status": single.status, "solids_fraction": 0.0, "particles": 1,
                      "transport_velocity_over_U": single.metrics["vpz_ave_over_U"],
                      "wall_collisions_per_particle_per_period": single.metrics["collisions_per_period"],
                      "pair_collisions_per_particle_per_period": 0.0,
@@ -44,14 +44,13 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
         for sizes, extra in SPREADS.items():
             for phi in fractions:
                 res = simulate_swarm(load_case(None, {**base, **extra, "swarm.concentration": phi, "swarm.length": length}))
-                m = res.metrics
-                print(f"{name} {sizes} {phi:.2f}: {res.status}, {m['particles']} particles, "
+                m = res.metrics or {}
+                print(f"{name} {sizes} {phi:.2f}: {res.status}, {res.dataset.sizes['particle']} particles, "
                       f"{res.timing['integrate_s']:.1f} s", flush=True)
-                rows.append({"case": name, "sizes": sizes, "solids_fraction": m["solids_fraction"],
-                             "particles": m["particles"], "transport_velocity_over_U": m["transport_velocity_over_U"],
-                             "wall_collisions_per_particle_per_period": m["wall_collisions_per_particle_per_period"],
-                             "pair_collisions_per_particle_per_period": m["pair_collisions_per_particle_per_period"],
-                             "mean_wall_impact_speed": m["wall_impact_speed"]["mean"],
+                rows.append({"case": name, "sizes": sizes, "status": res.status,
+                             "solids_fraction": m.get("solids_fraction", phi), "particles": res.dataset.sizes["particle"],
+                             **{k: m.get(k, float("nan")) for k in COLUMNS[:3]},
+                             "mean_wall_impact_speed": m["wall_impact_speed"]["mean"] if m else float("nan"),
                              "missed_contacts": res.timing["missed_contacts"], "integrate_s": res.timing["integrate_s"]})
     return pd.DataFrame(rows)
 

@@ -109,12 +109,12 @@ def test_dilute_swarm_gives_the_single_particle_metrics():
         assert np.allclose(res.per_particle["phase"], single.metrics["phase"], atol=0.01)
 
 
-def settling(concentration, buoyancy="mixture"):
+def settling(concentration, buoyancy="mixture", drag="di_felice1994"):
     """Settling velocity of a homogeneous periodic suspension in still fluid, d/D = 0.04, in the
     frame of zero net volume flux."""
     case = load_case(None, {"riser.diameter": 0.375, "riser.axial_velocity": 0.0, "riser.motion.amplitude": 0.0,
                             "riser.motion.frequency": 2.0, "run.periods": 2, "run.averaging_periods": 1,
-                            "swarm.concentration": concentration, "swarm.buoyancy": buoyancy,
+                            "swarm.concentration": concentration, "swarm.buoyancy": buoyancy, "swarm.voidage_drag": drag,
                             "swarm.length": 0.05 if concentration > 0.01 else 1.0})
     res = simulate_swarm(case)
     assert res.ok
@@ -148,6 +148,23 @@ def test_hindered_settling_follows_richardson_zaki():
             v.append(vs)
         n = np.polyfit(np.log(eps), np.log(np.array(v) / v_t), 1)[0]
         assert low <= n <= high, (buoyancy, n)
+
+
+def test_richardson_zaki_drag_reproduces_its_exponent():
+    """The 'richardson_zaki1954' drag, eps^-chi F(eps w) with chi = k n - 1 (k = 2 for the paper's
+    constant C_D at Re_t ~ 1e4), settles a homogeneous suspension with Rowe's n(Re_t)."""
+    from orelift.physics.voidage import richardson_zaki_chi, richardson_zaki_exponent
+
+    v_t = terminal_velocity_in_the_pipe()
+    re_t = 1e3 * D_P * v_t / 1e-3
+    assert richardson_zaki_chi(D_P, RHO_P, 1000.0, 1e-3) == pytest.approx(2 * richardson_zaki_exponent(re_t) - 1, rel=0.01)
+    eps, v = [], []
+    for phi in (0.1, 0.3):
+        vs, fraction = settling(phi, drag="richardson_zaki1954")
+        eps.append(1 - fraction)
+        v.append(vs)
+    n = np.polyfit(np.log(eps), np.log(np.array(v) / v_t), 1)[0]
+    assert n == pytest.approx(richardson_zaki_exponent(re_t), abs=0.05)
 
 
 def test_zarr_store_round_trip(tmp_path):
