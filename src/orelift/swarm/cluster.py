@@ -25,7 +25,7 @@ from orelift.core.rhs import force_terms, overlap
 from orelift.core.geometry import axis, wall
 from orelift.physics.contact import hertz_contact_time
 from orelift.swarm.neighbours import image_dz
-from orelift.swarm.pair import pair_contact
+from orelift.swarm.pair import PM_CN, PM_CT, PM_E_EQ, PM_MU, pair_contact, pair_stiffness
 
 # pair contact record (one row per contact of two particles)
 (
@@ -34,10 +34,6 @@ from orelift.swarm.pair import pair_contact
 ) = range(13)
 PE_SPRING = 13  # 3 entries: the pair's accumulated tangential displacement (kept for the contact's life)
 N_PAIR_FIELDS = 16
-
-# pair material constants shared by every pair (one material): index in the ``pair_material`` vector
-PM_E_EQ, PM_G_EQ, PM_CN, PM_CT, PM_MU = range(5)
-
 
 @kernel
 def accelerated_mass(p, o):
@@ -58,14 +54,6 @@ def pair_geometry(ya, yb, ra, rb, length):
     vn = -(ux * nx + uy * ny + uz * nz)
     tx, ty, tz = ux + vn * nx, uy + vn * ny, uz + vn * nz
     return dist - ra - rb, nx, ny, nz, vn, math.sqrt(tx * tx + ty * ty + tz * tz)
-
-
-@kernel
-def pair_stiffness(ra, rb, ma, mb, material):
-    """(k_n, k_t0, M_eq, R_eq) of a pair (``orelift.swarm.pair.pair_constants``)."""
-    r_eq = ra * rb / (ra + rb)
-    return (4.0 / 3.0 * material[PM_E_EQ] * math.sqrt(r_eq), 8.0 * material[PM_G_EQ] * math.sqrt(r_eq),
-            ma * mb / (ma + mb), r_eq)
 
 
 @kernel

@@ -6,22 +6,44 @@ pair's angular momentum is conserved).
 
 import math
 
+import numpy as np
+
 from orelift._jit import kernel
 from orelift.physics import contact as hertz
 from orelift.physics.restitution import damping_from_restitution
 
 
+# the constants every pair of one material shares (``pair_material``), by index
+PM_E_EQ, PM_G_EQ, PM_CN, PM_CT, PM_MU = range(5)
+
+
+def pair_material(youngs_modulus, poisson_ratio, restitution, tangential_restitution, friction, clipped=True):
+    """(E_eq, G_eq, C_n, C_t, mu) of two spheres of one material: eqs. (22)-(23) with both sides
+    of the material, the dashpots from the restitution as for the wall, the Coulomb friction."""
+    m = np.zeros(5)
+    m[PM_E_EQ] = hertz.equivalent_modulus(youngs_modulus, poisson_ratio, youngs_modulus, poisson_ratio)
+    m[PM_G_EQ] = hertz.equivalent_shear_modulus(youngs_modulus, poisson_ratio, youngs_modulus, poisson_ratio)
+    m[PM_CN] = damping_from_restitution(restitution, clipped)
+    m[PM_CT] = damping_from_restitution(tangential_restitution, clipped)
+    m[PM_MU] = friction
+    return m
+
+
+@kernel
+def pair_stiffness(ra, rb, ma, mb, material):
+    """(k_n, k_t0, M_eq, R_eq) of a pair: R_eq = r_a r_b/(r_a + r_b), M_eq the reduced mass (the
+    relative motion of two free spheres), the springs of eqs. (17)-(18)."""
+    r_eq = ra * rb / (ra + rb)
+    return (4.0 / 3.0 * material[PM_E_EQ] * math.sqrt(r_eq), 8.0 * material[PM_G_EQ] * math.sqrt(r_eq),
+            ma * mb / (ma + mb), r_eq)
+
+
 def pair_constants(r_i, r_j, m_i, m_j, youngs_modulus, poisson_ratio, restitution, tangential_restitution,
                    clipped=True):
-    """(k_n, k_t0, C_n, C_t, M_eq) of a pair of one material: R_eq = r_i r_j/(r_i + r_j), M_eq the
-    reduced mass (the relative motion of two free spheres), E_eq and G_eq of eqs. (22)-(23) with
-    both sides of the material, the dashpots from the restitution as for the wall."""
-    r_eq = r_i * r_j / (r_i + r_j)
-    e_eq = hertz.equivalent_modulus(youngs_modulus, poisson_ratio, youngs_modulus, poisson_ratio)
-    g_eq = hertz.equivalent_shear_modulus(youngs_modulus, poisson_ratio, youngs_modulus, poisson_ratio)
-    return (hertz.hertz_stiffness(e_eq, r_eq), 8.0 * g_eq * math.sqrt(r_eq),
-            damping_from_restitution(restitution, clipped), damping_from_restitution(tangential_restitution, clipped),
-            m_i * m_j / (m_i + m_j))
+    """(k_n, k_t0, C_n, C_t, M_eq) of a pair of one material (``pair_material``, ``pair_stiffness``)."""
+    material = pair_material(youngs_modulus, poisson_ratio, restitution, tangential_restitution, 0.0, clipped)
+    kn, kt0, mass, _ = pair_stiffness(r_i, r_j, m_i, m_j, material)
+    return kn, kt0, material[PM_CN], material[PM_CT], mass
 
 
 @kernel

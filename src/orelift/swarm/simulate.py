@@ -16,13 +16,12 @@ from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST
 from orelift.core.params import (
     GRAVITY, N_SAMPLE, N_STATE, N_TERMS, O_DRAG_LAW, O_VOIDAGE, P_CHI, P_RHO_P, initial_state, pack,
 )
-from orelift.physics import contact as hertz
 from orelift.physics.history import N_HS
-from orelift.physics.restitution import damping_from_restitution
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
 from orelift.simulate import event_capacity, output_times
-from orelift.swarm.cluster import N_PAIR_FIELDS, PM_CN, PM_CT, PM_E_EQ, PM_G_EQ, PM_MU
+from orelift.swarm.cluster import N_PAIR_FIELDS
 from orelift.swarm.driver import N_DIAGNOSTICS, local_voidage, run_swarm, set_voidage
+from orelift.swarm.pair import pair_material
 from orelift.swarm.population import initial_positions, population
 from orelift.swarm.result import SwarmResult, finish_swarm
 
@@ -35,20 +34,6 @@ def particle_case(case: Case, diameter: float, density: float, position, velocit
     c.release.__dict__.update(x=float(position[0]), y=float(position[1]), z=float(position[2]),
                               vx=float(velocity[0]), vy=float(velocity[1]), vz=float(velocity[2]))
     return c
-
-
-def pair_material(case: Case) -> np.ndarray:
-    """The constants every pair shares (one material): E_eq, G_eq of two particles, the dashpots
-    for the restitution, and the friction (``orelift.swarm.cluster.PM_*``)."""
-    pt, ct = case.particle, case.contact
-    clipped = ct.normal_force == "clipped"
-    m = np.zeros(5)
-    m[PM_E_EQ] = hertz.equivalent_modulus(pt.youngs_modulus, pt.poisson_ratio, pt.youngs_modulus, pt.poisson_ratio)
-    m[PM_G_EQ] = hertz.equivalent_shear_modulus(pt.youngs_modulus, pt.poisson_ratio, pt.youngs_modulus, pt.poisson_ratio)
-    m[PM_CN] = damping_from_restitution(ct.restitution, clipped)
-    m[PM_CT] = damping_from_restitution(ct.tangential_restitution, clipped)
-    m[PM_MU] = ct.friction
-    return m
 
 
 def prepare_particles(case: Case, positions=None, velocities=None):
@@ -117,10 +102,13 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
         eps = local_voidage(y0[:, 2], np.pi / 6 * diameters ** 3, case.riser.diameter / 2, case.swarm.length, slab)
         set_voidage(eps, rho_solid, voidage_on, mixture, p_all)
     macro = case.swarm.macro_step or case.period / 50.0
+    pt, ct = case.particle, case.contact
+    material = pair_material(pt.youngs_modulus, pt.poisson_ratio, ct.restitution, ct.tangential_restitution, ct.friction,
+                             ct.normal_force == "clipped")
     w0 = time.perf_counter()
     code, t_final = run_swarm(
         y0, case.duration, macro, case.swarm.skin, case.swarm.max_group, diameters / 2, p_all, o, motion, t_out, samples, events, counters,
-        work, k, terms, hs, st, pair_events, n_pair, pair_material(case), case.swarm.length, case.riser.diameter / 2,
+        work, k, terms, hs, st, pair_events, n_pair, material, case.swarm.length, case.riser.diameter / 2,
         np.zeros((0, 5)), slab, voidage_on, mixture, diagnostics)
     wall = time.perf_counter() - w0
     return finish_swarm(case, cases, int(code), float(t_final), t_out, samples, events, st, pair_events, n_pair,
