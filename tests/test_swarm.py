@@ -4,6 +4,7 @@ homogeneous suspension settles as Richardson and Zaki found (docs/model.md §7).
 
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -35,6 +36,27 @@ def test_one_particle_is_the_single_particle_run():
         assert swarm.per_particle[k][0] == pytest.approx(single.metrics[k], rel=1e-9, abs=1e-12)
     assert swarm.metrics["wall_collisions_per_particle_per_period"] == single.metrics["collisions_per_period"]
 
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
+def test_swarm_does_not_depend_on_the_thread_count():
+    """The groups of a macro step are independent: one thread or two give the same swarm, bit for
+    bit (a parallel sum of the solid volume once made the mixture density, and so everything,
+    depend on the number of threads)."""
+    case = load_case(None, {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.count": 40,
+                            "swarm.length": 0.3, "run.periods": 1})
+    runs = []
+    threads = numba.get_num_threads()
+    try:
+        for n in (1, 2):
+            numba.set_num_threads(n)
+            runs.append(simulate_swarm(case))
+    finally:
+        numba.set_num_threads(threads)
+    one, two = runs
+    assert one.ok and len(one.pair_contacts) > 0 and len(one.wall_contacts) > 0
+    assert np.array_equal(one.dataset["x"].to_numpy(), two.dataset["x"].to_numpy())
+    assert one.timing["particle_steps"] == two.timing["particle_steps"]
 
 def head_on(speed, restitution, normal_force):
     """Two spheres on the axis of a still riser, closing along z at ``speed``, fluid forces off."""

@@ -11,11 +11,12 @@ import numpy as np
 
 from orelift._jit import kernel
 from orelift.core import status
+from orelift.core.borrowed import borrowed
 from orelift.core.dopri import C, E, P, dense, stage_state
 from orelift.core.integrator import (
     C_CONTACT_STEPS, C_RHS, C_STEPS, E_IMPULSE, E_MAX_OVERLAP, E_STEPS, E_T_HERTZ, E_T_START, ST_CODE, ST_D_CUR,
     ST_H, ST_H_CONTACT, ST_I_OUT, ST_IN_PHASE, ST_N_EV, ST_T, ST_TOUCHING, SUSTAINED_CONTACT,
-    close_record, hertz_step, illinois_point, illinois_update, open_record,
+    close_record, illinois_point, illinois_update, open_record,
 )
 from orelift.core.params import (
     N_STATE, O_ADDED_MASS, O_CLIPPED, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P, P_RTOL,
@@ -67,8 +68,6 @@ def _rhs(t, yy, dy, members, pairs, radii, p_all, o, motion, terms, wall_open, p
     for m in range(n_m):
         force_terms(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[members[m]], o, motion, wall_open[m] != 0, terms[m],
                     dy[m * N_STATE:(m + 1) * N_STATE], hist, hs[m], fresh)
-    zero = np.zeros(3)
-    xb = np.empty(3)
     base = n_m * N_STATE
     for q in range(pairs.shape[0]):
         for c in range(3):
@@ -79,9 +78,9 @@ def _rhs(t, yy, dy, members, pairs, radii, p_all, o, motion, terms, wall_open, p
         ya = yy[a * N_STATE:(a + 1) * N_STATE]
         yb = yy[b * N_STATE:(b + 1) * N_STATE]
         ra, rb = radii[members[a]], radii[members[b]]
-        xb[0], xb[1] = yb[0], yb[1]
-        xb[2] = ya[2] - image_dz(ya[2] - yb[2], length)  # b's nearest image in z
+        xb = (yb[0], yb[1], ya[2] - image_dz(ya[2] - yb[2], length))  # b's nearest image in z
         kn, kt0, meq, _ = pair_stiffness(ra, rb, masses[a], masses[b], material)
+        zero = (0.0, 0.0, 0.0)
         out = pair_contact(ya[0:3], ya[3:6], zero, ra, xb, yb[3:6], zero, rb, yy[base + 3 * q:base + 3 * q + 3],
                            kn, kt0, material[PM_CN], material[PM_CT], meq, material[PM_MU], clipped)
         for c in range(3):
@@ -186,6 +185,12 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     SUSTAINED_CONTACT t_c are stepped at t_c/N. Wall contacts go to ``events[i]``, pair contacts
     to ``pair_events[first particle]`` (``open_from[i]``: where i's open pair records begin).
     Returns the status code."""
+    # views without reference counts (orelift.core.borrowed): the arguments the threads share are
+    # passed on at every stage, and contended atomic counts would serialise the groups
+    members, pairs, radii, p_all, o, motion = borrowed(members), borrowed(pairs), borrowed(radii), borrowed(p_all), borrowed(o), borrowed(motion)
+    t_out, samples, events, counters, st = borrowed(t_out), borrowed(samples), borrowed(events), borrowed(counters), borrowed(st)
+    pair_events, n_pair_events, open_from = borrowed(pair_events), borrowed(n_pair_events), borrowed(open_from)
+    material, hist = borrowed(material), borrowed(hist)
     n_m = members.shape[0]
     n_p = pairs.shape[0]
     n = n_m * N_STATE + 3 * n_p
@@ -238,23 +243,17 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     i_out = int(st[members[0], ST_I_OUT])
     code = status.OK
     while t < t1:
-        # the step: free-flight limit, and t_c/N through the first t_c of each contact and where one may begin
+        # the step: free-flight limit, and t_c/N through the first t_c of each contact (a contact's
+        # start is located on the dense output and cuts the step, as in the single-particle core)
         h = min(h, h_free, t1 - t)
-        contact_step = False  # a contact is open or may begin within the step
+        contact_step = False  # a contact is open
         for m in range(n_m):
             i = members[m]
-            ym = yy[m * N_STATE:(m + 1) * N_STATE]
             if wall_open[m]:
                 contact_step = True
                 ev = events[i, int(st[i, ST_N_EV]) - 1]
                 if t - ev[E_T_START] <= SUSTAINED_CONTACT * ev[E_T_HERTZ]:
                     h = min(h, ev[E_T_HERTZ] / n_steps_contact)
-            else:
-                _, nx, ny, nz, vwx, vwy, vwz = wall(t, ym, p_all[i], o, motion)
-                approach = -((ym[3] - vwx) * nx + (ym[4] - vwy) * ny + (ym[5] - vwz) * nz)
-                if approach > 0.0 and wall_in[m] > -2.0 * h * approach:
-                    h = min(h, hertz_step(p_all[i], o, approach)[1])
-                    contact_step = True
         for q in range(n_p):
             a, b = pairs[q, 0], pairs[q, 1]
             if pair_rec[q] >= 0:
@@ -262,14 +261,6 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
                 ev = pair_events[members[a], pair_rec[q]]
                 if t - ev[PE_T_START] <= SUSTAINED_CONTACT * ev[PE_T_HERTZ]:
                     h = min(h, ev[PE_T_HERTZ] / n_steps_contact)
-                continue
-            ra, rb = radii[members[a]], radii[members[b]]
-            _, _, _, _, vn, _ = pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
-                                              ra, rb, length)
-            if vn > 0.0 and pair_in[q] > -2.0 * h * vn:
-                _, _, meq, r_eq = pair_stiffness(ra, rb, masses[a], masses[b], material)
-                h = min(h, hertz_contact_time(meq, r_eq, material[PM_E_EQ], vn) / n_steps_contact)
-                contact_step = True
         # one Dormand-Prince step of the whole cluster; on a contact step (held to t_c/N) the fluid
         # forces of stages 1-5 may be held at the step start's (``solver.contact_fluid_forces``)
         hold = hold_option and contact_step
@@ -383,8 +374,11 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
             yy[c] = ynew[c]
         h_step = theta_cut * h
         t = t_new
-        _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length,
-             clipped, masses, hist, hs, True)
+        if theta_cut < 1.0:
+            _rhs(t, yy, k[0], members, pairs, radii, p_all, o, motion, terms, wall_open, pair_rec, material, length,
+                 clipped, masses, hist, hs, True)
+        else:  # stage 6 was the fresh derivative at the step's end (first same as last)
+            k[0, :] = k[6, :]
         # step records
         for m in range(n_m):
             i = members[m]

@@ -27,8 +27,8 @@ from orelift.swarm.neighbours import image_dz, neighbour_pairs
 (D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS, D_GROUP_STEPS) = range(6)
 N_DIAGNOSTICS = 6
 
-# the macro step is halved, down to this fraction of swarm.macro_step, while a group is larger
-# than ``max_group`` (a group held together by contacts cannot be split)
+# the macro step is halved, down to this fraction of swarm.macro_step, while a group joins more
+# than ``max_group`` contact clusters (particles held together by contacts cannot be split)
 MIN_MACRO_FRACTION = 1.0 / 64.0
 
 # the smallest voidage the drag correction is evaluated at (Di Felice's data reach eps ~ 0.4)
@@ -149,9 +149,18 @@ def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
 
 
 @kernel
-def largest_group(n, pairs):
-    order, first, local, group = groups_of(n, pairs)
-    return (first[1:] - first[:-1]).max()
+def most_clusters_in_a_group(n, pairs, touching):
+    """The largest number of contact clusters (particles joined by the ``touching`` pairs, which
+    no shorter macro step can separate) in one group of ``pairs``."""
+    group = groups_of(n, pairs)[3]
+    cluster = groups_of(n, pairs[touching])[3]
+    first_seen = np.ones(n, dtype=np.bool_)
+    count = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        if first_seen[cluster[i]]:
+            first_seen[cluster[i]] = False
+            count[group[i]] += 1
+    return count.max()
 
 
 @kernel
@@ -159,7 +168,8 @@ def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
     """The neighbour pairs that may touch within ``dt``: surface gap at most twice the distance
     they could close, at their relative speed plus their relative fluid-driven acceleration over
     dt, plus twice the speed relative to the wall of a partner that may rebound off it within dt
-    and twice the speed relative to its partner of one in a pair contact now."""
+    and twice the speed relative to its partner of one in a pair contact now. Returns those pairs
+    and which of them overlap now."""
     n = work.shape[0]
     rebound = np.zeros(n)
     gaps = np.empty(pairs.shape[0])
@@ -186,7 +196,59 @@ def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
             da = math.sqrt((k[i, 0, 3] - k[j, 0, 3]) ** 2 + (k[i, 0, 4] - k[j, 0, 4]) ** 2
                            + (k[i, 0, 5] - k[j, 0, 5]) ** 2)
         keep[q] = gaps[q] <= 2.0 * dt * (speeds[q] + da * dt + rebound[i] + rebound[j])
-    return pairs[keep]
+    return pairs[keep], gaps[keep] < 0.0
+
+
+# estimated work of a group within a macro step, per member: a contact in it (a wall contact
+# going on, two members overlapping) is stepped at t_c/N, free flight takes a few steps
+CONTACT_COST, GROUP_COST = 50.0, 5.0
+
+
+@kernel
+def group_costs(first, order, group, pairs, touching, st):
+    """The estimated work of each group in the macro step (by CONTACT_COST, GROUP_COST)."""
+    n_groups = first.shape[0] - 1
+    in_contact = np.zeros(n_groups, dtype=np.bool_)
+    for q in range(pairs.shape[0]):
+        if touching[q]:
+            in_contact[group[pairs[q, 0]]] = True
+    cost = np.empty(n_groups)
+    for g in range(n_groups):
+        size = first[g + 1] - first[g]
+        for r in range(first[g], first[g + 1]):
+            if st[order[r], ST_IN_PHASE] != 0.0:
+                in_contact[g] = True
+        cost[g] = size * (CONTACT_COST if in_contact[g] else (GROUP_COST if size > 1 else 1.0))
+    return cost
+
+
+@kernel
+def balanced_lanes(cost, lanes):
+    """The groups shared between ``lanes`` threads, largest estimated cost first, each to the
+    lane with the least work so far (longest processing time first, Graham 1969): the groups of
+    lane l are schedule[lane_first[l]:lane_first[l + 1]]. The parallel loop's own even split of
+    the groups by index leaves the threads waiting on the few groups in contact."""
+    n = cost.shape[0]
+    lanes = max(1, min(lanes, n))
+    by_cost = np.argsort(-cost, kind="mergesort")
+    load = np.zeros(lanes)
+    lane_of = np.empty(n, dtype=np.int64)
+    for r in range(n):
+        g = by_cost[r]
+        lane = np.argmin(load)
+        lane_of[g] = lane
+        load[lane] += cost[g]
+    count = np.zeros(lanes + 1, dtype=np.int64)
+    for g in range(n):
+        count[lane_of[g] + 1] += 1
+    lane_first = np.cumsum(count)
+    fill = lane_first[:-1].copy()
+    schedule = np.empty(n, dtype=np.int64)
+    for r in range(n):
+        g = by_cost[r]
+        schedule[fill[lane_of[g]]] = g
+        fill[lane_of[g]] += 1
+    return schedule, lane_first
 
 
 @kernel
@@ -203,7 +265,7 @@ def set_voidage(eps, rho_solid, voidage_on, mixture_buoyancy, p_all):
 @kernel(parallel=True)
 def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, motion, t_out, samples, events, counters,
               work, k, terms, hs, st, pair_events, n_pair_events, material, length, pipe_radius, hist, slab,
-              voidage_on, mixture_buoyancy, diagnostics):
+              voidage_on, mixture_buoyancy, lanes, diagnostics):
     """Integrate the swarm from t = 0 to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``,
     ``events``, ``counters``, ``work``, ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
     ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
@@ -211,7 +273,8 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     neighbour skin it needs stays below ``skin_fraction`` of the smallest diameter. With
     ``voidage_on`` each particle's P_VOIDAGE follows the local solids fraction at every macro step
     and with ``mixture_buoyancy`` its P_RHO_BUOY the mixture's density (``set_voidage``; the
-    caller sets them for t = 0). Returns the status code
+    caller sets them for t = 0). The groups of a macro step are shared between ``lanes`` threads
+    (``balanced_lanes``). Returns the status code
     (the first failure of a particle stops the run)."""
     n = y0.shape[0]
     for i in prange(n):
@@ -219,11 +282,12 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
               hs[i], st[i])
     open_from = np.zeros(n, dtype=np.int64)
     volumes = np.empty(n)
-    solid_mass = 0.0
+    solid_mass = solid_volume = 0.0  # summed in order: a parallel sum would depend on the thread count
     for i in range(n):
         volumes[i] = math.pi / 6.0 * p_all[i, P_DP] ** 3
         solid_mass += p_all[i, P_RHO_P] * volumes[i]
-    rho_solid = solid_mass / volumes.sum()
+        solid_volume += volumes[i]
+    rho_solid = solid_mass / solid_volume
     d_min = 2.0 * radii.min()
     pos = np.empty((n, 3))
     z = np.empty(n)
@@ -232,16 +296,17 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     while t < t_end and code == status.OK:
         dt = t_end - t
         pairs = np.zeros((0, 2), dtype=np.int64)
+        touching = np.zeros(0, dtype=np.bool_)
         if n > 1:
             dt = min(dt, macro_step)
             v_bound = relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos)
             dt = min(dt, skin_fraction * d_min / (4.0 * v_bound))
             skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
             candidates = neighbour_pairs(pos, radii, pipe_radius, length, skin)
-            pairs = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
-            while dt > MIN_MACRO_FRACTION * macro_step and largest_group(n, pairs) > max_group:
-                dt *= 0.5  # shorter macro steps split the groups that are not in contact
-                pairs = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
+            pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
+            while dt > MIN_MACRO_FRACTION * macro_step and most_clusters_in_a_group(n, pairs, touching) > max_group:
+                dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
+                pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
             for i in range(n):
                 while open_from[i] < n_pair_events[i] and not math.isnan(pair_events[i, open_from[i], PE_T_END]):
                     open_from[i] += 1
@@ -262,26 +327,30 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
             pair_fill[g] += 1
         codes = np.zeros(n_groups, dtype=np.int64)
         group_steps = np.zeros(n_groups, dtype=np.int64)  # particle-steps taken in groups
-        for g in prange(n_groups):
-            members = order[first[g]:first[g + 1]]
-            if members.shape[0] == 1:
-                i = members[0]
-                advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
-                        terms[i], hs[i], st[i])
-                codes[g] = int(st[i, ST_CODE])
-            else:
-                for i in members:
-                    group_steps[g] -= counters[i, C_STEPS]
-                codes[g] = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]], radii,
-                                           work[:, 0, :], p_all, o, motion, t_out, samples, events, counters, st,
-                                           pair_events, n_pair_events, open_from, material, length, hist, hs, terms)
-                for i in members:  # the first stage of each member's own stepper
-                    group_steps[g] += counters[i, C_STEPS]
-                    force_terms(t_next, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i],
-                                k[i, 0], hist, hs[i])
-                    for c in range(3):
-                        work[i, 5, c] = terms[i, T_CONTACT, c]
-                    st[i, ST_FLUID_AT_T] = 1.0
+        schedule, lane_first = balanced_lanes(group_costs(first, order, group, pairs, touching, st), lanes)
+        for lane in prange(lane_first.shape[0] - 1):
+            for r in range(lane_first[lane], lane_first[lane + 1]):
+                g = schedule[r]
+                members = order[first[g]:first[g + 1]]
+                if members.shape[0] == 1:
+                    i = members[0]
+                    advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i],
+                            k[i], terms[i], hs[i], st[i])
+                    codes[g] = int(st[i, ST_CODE])
+                else:
+                    for i in members:
+                        group_steps[g] -= counters[i, C_STEPS]
+                    codes[g] = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]],
+                                               radii, work[:, 0, :], p_all, o, motion, t_out, samples, events,
+                                               counters, st, pair_events, n_pair_events, open_from, material, length,
+                                               hist, hs, terms)
+                    for i in members:  # the first stage of each member's own stepper
+                        group_steps[g] += counters[i, C_STEPS]
+                        force_terms(t_next, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i],
+                                    k[i, 0], hist, hs[i])
+                        for c in range(3):
+                            work[i, 5, c] = terms[i, T_CONTACT, c]
+                        st[i, ST_FLUID_AT_T] = 1.0
         for g in range(n_groups):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
@@ -300,9 +369,9 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 xc, yc, _, _, _, _ = axis(t, y[2], motion)
                 pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
                 z[i] = y[2]
-            touching = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
-            for q in range(touching.shape[0]):
-                if group[touching[q, 0]] != group[touching[q, 1]]:
+            overlapping = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
+            for q in range(overlapping.shape[0]):
+                if group[overlapping[q, 0]] != group[overlapping[q, 1]]:
                     diagnostics[D_MISSED_CONTACTS] += 1
             if voidage_on or mixture_buoyancy:  # held through the next macro step
                 set_voidage(local_voidage(z, volumes, pipe_radius, length, slab), rho_solid, voidage_on,

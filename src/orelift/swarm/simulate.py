@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 
 from orelift.config import Case
@@ -109,7 +110,7 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     code, t_final = run_swarm(
         y0, case.duration, macro, case.swarm.skin, case.swarm.max_group, diameters / 2, p_all, o, motion, t_out, samples, events, counters,
         work, k, terms, hs, st, pair_events, n_pair, material, case.swarm.length, case.riser.diameter / 2,
-        np.zeros((0, 5)), slab, voidage_on, mixture, diagnostics)
+        np.zeros((0, 5)), slab, voidage_on, mixture, numba.get_num_threads(), diagnostics)
     wall = time.perf_counter() - w0
     return finish_swarm(case, cases, int(code), float(t_final), t_out, samples, events, st, pair_events, n_pair,
                         counters, diagnostics, wall)
