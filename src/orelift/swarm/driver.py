@@ -149,6 +149,17 @@ def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
 
 
 @kernel
+def missed_contacts(pairs, touching, group):
+    """Pairs overlapping now (``touching``) that the last macro step put in different groups: a
+    contact the step's bound did not foresee (resolved from here on, its onset missed)."""
+    missed = 0
+    for q in range(pairs.shape[0]):
+        if touching[q] and group[pairs[q, 0]] != group[pairs[q, 1]]:
+            missed += 1
+    return missed
+
+
+@kernel
 def most_clusters_in_a_group(n, pairs, touching):
     """The largest number of contact clusters (particles joined by the ``touching`` pairs, which
     no shorter macro step can separate) in one group of ``pairs``."""
@@ -292,6 +303,8 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     pos = np.empty((n, 3))
     z = np.empty(n)
     t = 0.0
+    t_voidage = macro_step  # the local voidage is held for swarm.macro_step
+    group = np.arange(n)
     code = status.OK
     while t < t_end and code == status.OK:
         dt = t_end - t
@@ -304,6 +317,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
             skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
             candidates = neighbour_pairs(pos, radii, pipe_radius, length, skin)
             pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
+            diagnostics[D_MISSED_CONTACTS] += missed_contacts(pairs, touching, group)
             while dt > MIN_MACRO_FRACTION * macro_step and most_clusters_in_a_group(n, pairs, touching) > max_group:
                 dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
                 pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
@@ -362,18 +376,18 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 diagnostics[D_LARGEST_GROUP] = max(diagnostics[D_LARGEST_GROUP], size)
         diagnostics[D_MACRO_STEPS] += 1
         t = t_next
-        if n > 1:
-            # an overlap the step's pairs did not foresee (it is resolved from here on, its onset was missed)
+        if n > 1 and (t >= t_end or (t >= t_voidage and (voidage_on or mixture_buoyancy))):
             for i in range(n):
                 y = work[i, 0]
                 xc, yc, _, _, _, _ = axis(t, y[2], motion)
                 pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
                 z[i] = y[2]
-            overlapping = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
-            for q in range(overlapping.shape[0]):
-                if group[overlapping[q, 0]] != group[overlapping[q, 1]]:
-                    diagnostics[D_MISSED_CONTACTS] += 1
-            if voidage_on or mixture_buoyancy:  # held through the next macro step
+            if t >= t_end:  # the last step's missed contacts (the others are found by the next step's search)
+                overlapping = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
+                diagnostics[D_MISSED_CONTACTS] += missed_contacts(overlapping, np.ones(overlapping.shape[0],
+                                                                                       dtype=np.bool_), group)
+            elif t >= t_voidage:  # held through the next swarm.macro_step
+                t_voidage = t + macro_step
                 set_voidage(local_voidage(z, volumes, pipe_radius, length, slab), rho_solid, voidage_on,
                             mixture_buoyancy, p_all)
                 for i in prange(n):  # the steppers' first stage with the new values
