@@ -236,3 +236,29 @@ def test_size_distributions_are_reproducible_and_truncated():
     d2, _ = population(case)
     np.testing.assert_array_equal(d1, d2)
     assert d1.max() < case.riser.diameter and np.median(d1) == pytest.approx(0.015, rel=0.05)
+
+
+def test_a_member_out_of_reach_leaves_its_group():
+    """A group member that no partner can reach before the macro step's end goes on alone; one
+    that a rebounding contact partner could still reach stays (the macro step's bound)."""
+    from orelift.core.params import N_STATE
+    from orelift.swarm.cluster import releasable_members
+    from orelift.swarm.simulate import prepare_particles
+
+    case = load_case(None, {"swarm.count": 3, "riser.motion.amplitude": 0.0, "swarm.length": 0.3})
+    _, p_all, o, motion, _ = prepare_particles(case, None, None)
+    yy = np.zeros(3 * N_STATE + 9)
+    for m, (x, z, vz) in enumerate([(0.0, 0.1, 0.25), (0.0, 0.1 + D_P - 1e-5, -0.25), (0.03, 0.1, 0.0)]):
+        yy[m * N_STATE], yy[m * N_STATE + 2], yy[m * N_STATE + 5] = x, z, vz
+    members = np.arange(3)
+    pairs = np.array([[0, 1], [0, 2], [1, 2]])
+    pair_rec = np.array([0, -1, -1])  # the first two are in contact
+    wall_in = np.array([-0.0425, -0.0425, -0.0125])
+    released = np.zeros(3, dtype=np.bool_)
+    args = (np.zeros_like(yy), members, pairs, pair_rec, np.zeros(3, dtype=np.int64), wall_in, np.full(3, D_P / 2),
+            p_all, o, motion, 0.3, released)
+    # the third's gap 15 mm; its partners rebound at up to 2 x 0.5 m/s: out of reach for 0.1 ms, not for 10 ms
+    assert releasable_members(0.0, 1e-4, yy, *args)
+    assert released.tolist() == [False, False, True]
+    assert not releasable_members(0.0, 1e-2, yy, *args)
+    assert not released.any()

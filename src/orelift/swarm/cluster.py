@@ -15,16 +15,17 @@ from orelift.core.borrowed import borrowed
 from orelift.core.dopri import C, E, P, dense, stage_state
 from orelift.core.integrator import (
     C_CONTACT_STEPS, C_RHS, C_STEPS, E_IMPULSE, E_MAX_OVERLAP, E_STEPS, E_T_HERTZ, E_T_START, ST_CODE, ST_D_CUR,
-    ST_H, ST_H_CONTACT, ST_I_OUT, ST_IN_PHASE, ST_N_EV, ST_T, ST_TOUCHING, SUSTAINED_CONTACT,
-    close_record, illinois_point, illinois_update, open_record,
+    ST_FLUID_AT_T, ST_H, ST_H_CONTACT, ST_I_OUT, ST_IN_PHASE, ST_N_EV, ST_T, ST_TOUCHING, SUSTAINED_CONTACT,
+    advance, close_record, illinois_point, illinois_update, open_record,
 )
 from orelift.core.params import (
-    N_STATE, O_ADDED_MASS, O_CLIPPED, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P, P_RTOL,
-    T_CONTACT,
+    N_STATE, N_TERMS, O_ADDED_MASS, O_CLIPPED, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P,
+    P_RTOL, T_CONTACT,
 )
 from orelift.core.rhs import force_terms, overlap
 from orelift.core.geometry import axis, wall
 from orelift.physics.contact import hertz_contact_time
+from orelift.physics.history import N_HS
 from orelift.swarm.neighbours import image_dz
 from orelift.swarm.pair import PM_CN, PM_CT, PM_E_EQ, PM_MU, pair_contact, pair_stiffness
 
@@ -35,6 +36,9 @@ from orelift.swarm.pair import PM_CN, PM_CT, PM_E_EQ, PM_MU, pair_contact, pair_
 ) = range(13)
 PE_SPRING = 13  # 3 entries: the pair's accumulated tangential displacement (kept for the contact's life)
 N_PAIR_FIELDS = 16
+
+# accepted steps of a group between two looks for members that can go on alone
+RELEASE_EVERY = 8
 
 @kernel
 def accelerated_mass(p, o):
@@ -174,23 +178,25 @@ def _open_pair(ev, t, ya, yb, ia, ib, ra, rb, ma, mb, material, length, motion):
 
 
 @kernel
-def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_out, samples, events, counters, st,
-                    pair_events, n_pair_events, open_from, material, length, hist, hs_all, terms_all):
-    """Integrate the particles ``members`` (global indices, ascending) together from t0 to t1;
-    ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
-    member's state is ``y_all[i]`` (in, and out at t1), its stepper row ``st[i]`` is read for its
-    open wall contact and left ready for ``orelift.core.integrator.advance`` at t1. As in the
+def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, samples, events, counters, st,
+             pair_events, n_pair_events, open_from, material, length, hist, released):
+    """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
+    t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
+    member's state is ``work[i, 0]`` (in, and out), its stepper row ``st[i]`` is read for its
+    open wall contact and left ready for ``orelift.core.integrator.advance``. As in the
     single-particle core, every contact's start and end is located on the dense output and the
     step cut there, the contact force acts only inside the contact, and its first
     SUSTAINED_CONTACT t_c are stepped at t_c/N. Wall contacts go to ``events[i]``, pair contacts
     to ``pair_events[first particle]`` (``open_from[i]``: where i's open pair records begin).
-    Returns the status code."""
+    Every RELEASE_EVERY steps the members that no other can reach before t1
+    (``releasable_members``) are marked in ``released`` and the segment ends there. Returns (status code, time reached).
+    """
     # views without reference counts (orelift.core.borrowed): the arguments the threads share are
     # passed on at every stage, and contended atomic counts would serialise the groups
     members, pairs, radii, p_all, o, motion = borrowed(members), borrowed(pairs), borrowed(radii), borrowed(p_all), borrowed(o), borrowed(motion)
     t_out, samples, events, counters, st = borrowed(t_out), borrowed(samples), borrowed(events), borrowed(counters), borrowed(st)
     pair_events, n_pair_events, open_from = borrowed(pair_events), borrowed(n_pair_events), borrowed(open_from)
-    material, hist = borrowed(material), borrowed(hist)
+    material, hist, work = borrowed(material), borrowed(hist), borrowed(work)
     n_m = members.shape[0]
     n_p = pairs.shape[0]
     n = n_m * N_STATE + 3 * n_p
@@ -203,8 +209,8 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     buf_b = np.empty(N_STATE)
     k = np.zeros((7, n))
     masses = np.empty(n_m)
-    terms = np.zeros((n_m, terms_all.shape[1], 3))
-    hs = np.zeros((n_m, hs_all.shape[1]))
+    terms = np.zeros((n_m, N_TERMS, 3))
+    hs = np.zeros((n_m, N_HS))
     wall_open = np.zeros(n_m, dtype=np.int64)  # member's wall record open
     wall_in = np.empty(n_m)  # member's wall overlap at t
     pair_rec = -np.ones(n_p, dtype=np.int64)  # open pair record (row of pair_events[first])
@@ -213,7 +219,7 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     h = 1e300
     for m in range(n_m):
         i = members[m]
-        yy[m * N_STATE:(m + 1) * N_STATE] = y_all[i, :N_STATE]
+        yy[m * N_STATE:(m + 1) * N_STATE] = work[i, 0, :N_STATE]
         masses[m] = accelerated_mass(p_all[i], o)
         wall_open[m] = st[i, ST_TOUCHING] != 0.0
         wall_in[m] = overlap(t0, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
@@ -242,6 +248,8 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
     hold_option = o[O_HOLD_FLUID] == 1
     i_out = int(st[members[0], ST_I_OUT])
     code = status.OK
+    accepted = 0
+    released[:] = False
     while t < t1:
         # the step: free-flight limit, and t_c/N through the first t_c of each contact (a contact's
         # start is located on the dense output and cuts the step, as in the single-particle core)
@@ -403,14 +411,18 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
                 ev[PE_STEPS] += 1.0
                 ev[PE_MAX_OVERLAP] = max(ev[PE_MAX_OVERLAP], pair_in[q])
         h = h_next
-    # hand the members back to their own steppers at t1
+        accepted += 1
+        if accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, yy, k[0], members, pairs, pair_rec, wall_open,
+                                                                 wall_in, radii, p_all, o, motion, length, released):
+            break
+    # hand the members back to their own steppers
     for q in range(n_p):  # the open pair contacts keep their springs (for the first particle)
         if pair_rec[q] >= 0:
             for c in range(3):
                 pair_events[members[pairs[q, 0]], pair_rec[q], PE_SPRING + c] = yy[base + 3 * q + c]
     for m in range(n_m):
         i = members[m]
-        y_all[i, :N_STATE] = yy[m * N_STATE:(m + 1) * N_STATE]
+        work[i, 0, :N_STATE] = yy[m * N_STATE:(m + 1) * N_STATE]
         row = st[i]
         row[ST_T] = t
         row[ST_H] = h
@@ -422,4 +434,104 @@ def advance_cluster(t0, t1, members, pairs, radii, y_all, p_all, o, motion, t_ou
             row[ST_H_CONTACT] = events[i, int(row[ST_N_EV]) - 1, E_T_HERTZ] / n_steps_contact
         if code != status.OK:
             row[ST_CODE] = code
-    return code
+    return code, t
+
+
+@kernel
+def releasable_members(t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_in, radii, p_all, o, motion, length,
+                       released):
+    """Mark in ``released`` the members that can go on alone until t1: in no contact, and no
+    partner able to reach them by t1 by the macro step's bound (``orelift.swarm.driver.
+    reachable_pairs``: twice the gap they can close at their relative speed and acceleration,
+    plus twice the speed of a partner that may rebound off the wall or is in a pair contact).
+    Returns whether any is. ``dy`` is the group's derivative at t."""
+    n_m = members.shape[0]
+    dt = t1 - t
+    rebound = np.zeros(n_m)
+    busy = np.zeros(n_m, dtype=np.bool_)  # in a contact: its acceleration is the contact's
+    for m in range(n_m):
+        ym = yy[m * N_STATE:(m + 1) * N_STATE]
+        speed = _wall_speed(t, ym, p_all[members[m]], o, motion)
+        busy[m] = wall_open[m] != 0
+        if busy[m] or wall_in[m] > -dt * speed:
+            rebound[m] = 2.0 * speed
+    for q in range(pairs.shape[0]):
+        if pair_rec[q] >= 0:
+            a, b = pairs[q, 0], pairs[q, 1]
+            speed = _pair_speed(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE])
+            busy[a] = busy[b] = True
+            rebound[a] = max(rebound[a], 2.0 * speed)
+            rebound[b] = max(rebound[b], 2.0 * speed)
+    for m in range(n_m):
+        released[m] = not busy[m]
+    for q in range(pairs.shape[0]):
+        a, b = pairs[q, 0], pairs[q, 1]
+        if not (released[a] or released[b]):
+            continue
+        ya, yb = yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE]
+        gap = pair_geometry(ya, yb, radii[members[a]], radii[members[b]], length)[0]
+        da = 0.0
+        if not (busy[a] or busy[b]):
+            lo_a, lo_b = a * N_STATE + 3, b * N_STATE + 3
+            da = math.sqrt((dy[lo_a] - dy[lo_b]) ** 2 + (dy[lo_a + 1] - dy[lo_b + 1]) ** 2
+                           + (dy[lo_a + 2] - dy[lo_b + 2]) ** 2)
+        if gap <= 2.0 * dt * (_pair_speed(ya, yb) + da * dt + rebound[a] + rebound[b]):
+            released[a] = released[b] = False
+    return released.any()
+
+
+@kernel
+def own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist):
+    """Ready particle i's own stepper at t after a group handed it back: the first stage (its
+    derivative with the wall contact it is in) and the contact force at t."""
+    force_terms(t, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i], k[i, 0], hist, hs[i])
+    for c in range(3):
+        work[i, 5, c] = terms[i, T_CONTACT, c]
+    st[i, ST_FLUID_AT_T] = 1.0
+
+
+@kernel
+def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o, motion, t_out, samples, events,
+                    counters, st, pair_events, n_pair_events, open_from, material, length, hist):
+    """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
+    as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
+    (``releasable_members``) goes on alone with its own stepper
+    (``orelift.core.integrator.advance``) to t1, the others together, so that a member near a contact is not stepped at t_c/N for it.
+    Each member is left at t1 ready for its own stepper. Returns (status code, the steps the
+    released members took alone)."""
+    members = members.copy()
+    pairs = pairs.copy()
+    released = np.zeros(members.shape[0], dtype=np.bool_)
+    own_steps = 0
+    t = t0
+    code = status.OK
+    while True:
+        code, t = _segment(t, t1, members, pairs, radii, work, p_all, o, motion, t_out, samples, events, counters, st,
+                           pair_events, n_pair_events, open_from, material, length, hist, released)
+        if code != status.OK or t >= t1:
+            break
+        n_left = members.shape[0] - released.sum()
+        if n_left == 1:  # the last one goes on alone too
+            released[:] = True
+        for m in range(members.shape[0]):
+            if released[m]:
+                i = members[m]
+                own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
+                before = counters[i, C_STEPS]
+                advance(t1, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
+                        terms[i], hs[i], st[i])
+                own_steps += counters[i, C_STEPS] - before
+                if st[i, ST_CODE] != status.OK:
+                    code = int(st[i, ST_CODE])
+        if code != status.OK or n_left <= 1:
+            break
+        local = np.cumsum(~released) - 1  # new local index of each kept member
+        keep = np.zeros(pairs.shape[0], dtype=np.bool_)
+        for q in range(pairs.shape[0]):
+            keep[q] = not (released[pairs[q, 0]] or released[pairs[q, 1]])
+        pairs = pairs[keep]
+        for q in range(pairs.shape[0]):
+            pairs[q, 0], pairs[q, 1] = local[pairs[q, 0]], local[pairs[q, 1]]
+        members = members[~released]
+        released = np.zeros(members.shape[0], dtype=np.bool_)
+    return code, own_steps

@@ -16,11 +16,10 @@ from orelift._jit import kernel
 from orelift.core import status
 from orelift.core.geometry import axis, wall
 from orelift.core.integrator import (
-    C_STEPS, ST_CODE, ST_FLUID_AT_T, ST_IN_PHASE, advance, start,
+    C_STEPS, ST_CODE, ST_IN_PHASE, advance, start,
 )
-from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE, T_CONTACT
-from orelift.core.rhs import force_terms
-from orelift.swarm.cluster import PE_T_END, advance_cluster
+from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
+from orelift.swarm.cluster import PE_T_END, advance_cluster, own_stepper_first_stage
 from orelift.swarm.neighbours import image_dz, neighbour_pairs
 
 # diagnostics of a run
@@ -354,17 +353,14 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 else:
                     for i in members:
                         group_steps[g] -= counters[i, C_STEPS]
-                    codes[g] = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]],
-                                               radii, work[:, 0, :], p_all, o, motion, t_out, samples, events,
-                                               counters, st, pair_events, n_pair_events, open_from, material, length,
-                                               hist, hs, terms)
-                    for i in members:  # the first stage of each member's own stepper
+                    codes[g], alone = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]],
+                                                      radii, work, k, terms, hs, p_all, o, motion, t_out, samples,
+                                                      events, counters, st, pair_events, n_pair_events, open_from,
+                                                      material, length, hist)
+                    group_steps[g] -= alone
+                    for i in members:
                         group_steps[g] += counters[i, C_STEPS]
-                        force_terms(t_next, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i],
-                                    k[i, 0], hist, hs[i])
-                        for c in range(3):
-                            work[i, 5, c] = terms[i, T_CONTACT, c]
-                        st[i, ST_FLUID_AT_T] = 1.0
+                        own_stepper_first_stage(t_next, i, work, k, terms, hs, st, p_all, o, motion, hist)
         for g in range(n_groups):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
@@ -391,8 +387,5 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 set_voidage(local_voidage(z, volumes, pipe_radius, length, slab), rho_solid, voidage_on,
                             mixture_buoyancy, p_all)
                 for i in prange(n):  # the steppers' first stage with the new values
-                    force_terms(t, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i], k[i, 0],
-                                hist, hs[i])
-                    for c in range(3):
-                        work[i, 5, c] = terms[i, T_CONTACT, c]
+                    own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
     return code, t

@@ -248,6 +248,7 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
     t = t_out[done]
     samples = samples[:, done]
     ds = build_swarm_dataset(case, cases, t, samples)
+    ds["steps"] = ("particle", counters[:, C_STEPS], {"long_name": "accepted steps (own stepper and in groups)"})
     walls = wall_table(cases, events, st)
     pairs = pair_table(pair_events, n_pair)
     name = status.NAMES[code]
