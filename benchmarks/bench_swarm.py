@@ -11,7 +11,8 @@ fluid forces are held through the contact steps (``solver.contact_fluid_forces =
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved, and the cost per particle
 and period relative to N = 1 (the single-particle core: one particle runs exactly as
-``orelift.simulate``). The anchor beside the steps per core: a LAMMPS granular chute flow runs about
+``orelift.simulate``). With 50, 500 and 2000 among the counts, 50 and 200 particles also run at
+11 % (0.1 and 0.4 m sections): the growth from 50 to 2000 at a fixed solids fraction. The anchor beside the steps per core: a LAMMPS granular chute flow runs about
 2e7 particle-steps/s/core with simple Hooke contacts and no fluid (LAMMPS benchmarks page, "chute").
 """
 
@@ -32,9 +33,9 @@ LAMMPS_CHUTE = 2e7  # particle-steps / s / core
 BASE = {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.length": 1.0}
 
 
-def run(count: int, periods: float, fluid: str) -> dict:
-    case = load_case(None, {**BASE, "swarm.count": count, "run.periods": periods, "swarm.length": max(1.0, count / 500),
-                            "solver.contact_fluid_forces": fluid})
+def run(count: int, periods: float, fluid: str, length: float | None = None) -> dict:
+    case = load_case(None, {**BASE, "swarm.count": count, "run.periods": periods,
+                            "swarm.length": length or max(1.0, count / 500), "solver.contact_fluid_forces": fluid})
     res = simulate_swarm(case)
     t = res.timing
     cores = numba.get_num_threads()
@@ -61,18 +62,23 @@ def main() -> None:
     fluid = "every_stage" if args.every_stage else "held"
     run(2, 1.0, fluid)  # compile (or load) the kernels
     rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
+    by_n = {r["particles"]: r for r in rows}
+    fixed = []  # at the 11 % of N = 500 and 2000: 50 and 200 particles in 0.1 and 0.4 m
+    if 50 in by_n and 500 in by_n and 2000 in by_n:
+        fixed = [run(n, args.periods, fluid, n / 500) for n in (50, 200)] + [by_n[500], by_n[2000]]
     lone = load_case(None, {**BASE, "run.periods": args.periods})
     simulate(lone)  # warm
     single = statistics.median(simulate(lone).timing["integrate_s"] for _ in range(5)) / args.periods
-    for r in rows:
+    for r in rows + fixed:
         r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
     growth = None
-    by_n = {r["particles"]: r for r in rows}
-    if 50 in by_n and 2000 in by_n:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
+    if fixed:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
         growth = {"time_ratio_2000_over_50": by_n[2000]["wall_s"] / by_n[50]["wall_s"],
+                  "time_ratio_2000_over_50_at_11_percent": by_n[2000]["wall_s"] / fixed[0]["wall_s"],
                   "n_log_n_ratio": 40 * math.log(2000) / math.log(50)}
     report = {"machine_cores": numba.get_num_threads(), "periods": args.periods, "contact_fluid_forces": fluid,
               "single_particle_core_s_per_period": single, "rows": rows, "growth": growth,
+              "rows_at_11_percent": fixed,
               "lammps_chute_particle_steps_per_s_per_core": LAMMPS_CHUTE}
     if args.json:
         print(json.dumps(report, indent=2))
@@ -85,7 +91,8 @@ def main() -> None:
               f"{r['particle_steps_per_s_per_core']:>13.3g} {r['steps_in_groups_share']:>9.2f} {r['wall_contacts']:>8} "
               f"{r['pair_contacts']:>8} {r['cost_relative_to_single']:>11.2f}")
     if growth:
-        print(f"T(2000)/T(50) = {growth['time_ratio_2000_over_50']:.1f} (N log N: {growth['n_log_n_ratio']:.1f})")
+        print(f"T(2000)/T(50) = {growth['time_ratio_2000_over_50']:.1f}, at 11 % solids "
+              f"{growth['time_ratio_2000_over_50_at_11_percent']:.1f} (N log N: {growth['n_log_n_ratio']:.1f})")
     print(f"anchor: LAMMPS granular chute ~{LAMMPS_CHUTE:.0e} particle-steps/s/core (Hooke contacts, no fluid)")
 
 
