@@ -2,7 +2,8 @@
 Dormand-Prince 5(4) step for all members, its error the largest of the members' norms, every
 member's wall contact and the pairs' contacts (``orelift.swarm.pair``) in the right-hand side,
 each contact's start and end located on the dense output, and the step held at t_c/N through
-the first Hertz times of every impact (docs/model.md §7.1).
+the first Hertz times of every impact; a member that no partner can reach any more leaves the
+group for its own stepper (docs/model.md §7.1).
 """
 
 import math
@@ -39,6 +40,7 @@ N_PAIR_FIELDS = 16
 
 # accepted steps of a group between two looks for members that can go on alone
 RELEASE_EVERY = 8
+
 
 @kernel
 def accelerated_mass(p, o):
@@ -189,14 +191,16 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
     SUSTAINED_CONTACT t_c are stepped at t_c/N. Wall contacts go to ``events[i]``, pair contacts
     to ``pair_events[first particle]`` (``open_from[i]``: where i's open pair records begin).
     Every RELEASE_EVERY steps the members that no other can reach before t1
-    (``releasable_members``) are marked in ``released`` and the segment ends there. Returns (status code, time reached).
+    (``releasable_members``) are marked in ``released`` and the segment ends there. Returns
+    (status code, time reached).
     """
-    # views without reference counts (orelift.core.borrowed): the arguments the threads share are
-    # passed on at every stage, and contended atomic counts would serialise the groups
-    members, pairs, radii, p_all, o, motion = borrowed(members), borrowed(pairs), borrowed(radii), borrowed(p_all), borrowed(o), borrowed(motion)
-    t_out, samples, events, counters, st = borrowed(t_out), borrowed(samples), borrowed(events), borrowed(counters), borrowed(st)
+    # views without reference counts (orelift.core.borrowed): these arrays, shared by all threads,
+    # are passed on at every stage, each pass an atomic count on one shared cache line
+    members, pairs, radii, p_all = borrowed(members), borrowed(pairs), borrowed(radii), borrowed(p_all)
+    o, motion, t_out, samples = borrowed(o), borrowed(motion), borrowed(t_out), borrowed(samples)
+    events, counters, st, work = borrowed(events), borrowed(counters), borrowed(st), borrowed(work)
     pair_events, n_pair_events, open_from = borrowed(pair_events), borrowed(n_pair_events), borrowed(open_from)
-    material, hist, work = borrowed(material), borrowed(hist), borrowed(work)
+    material, hist = borrowed(material), borrowed(hist)
     n_m = members.shape[0]
     n_p = pairs.shape[0]
     n = n_m * N_STATE + 3 * n_p
@@ -496,9 +500,9 @@ def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o,
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
     as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
     (``releasable_members``) goes on alone with its own stepper
-    (``orelift.core.integrator.advance``) to t1, the others together, so that a member near a contact is not stepped at t_c/N for it.
-    Each member is left at t1 ready for its own stepper. Returns (status code, the steps the
-    released members took alone)."""
+    (``orelift.core.integrator.advance``) to t1, the others together, so that a member near a
+    contact is not stepped at t_c/N for it. Returns (status code, the steps the released members
+    took alone)."""
     members = members.copy()
     pairs = pairs.copy()
     released = np.zeros(members.shape[0], dtype=np.bool_)
