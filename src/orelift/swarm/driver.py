@@ -195,9 +195,7 @@ def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
             rebound[i] = max(rebound[i], 2.0 * speeds[q])
             rebound[j] = max(rebound[j], 2.0 * speeds[q])
     for i in range(n):
-        y = work[i, 0]
-        _, _, vcx, vcy, _, _ = axis(t, y[2], motion)
-        rebound[i] = max(rebound[i], wall_rebound(t, dt, y, st[i], p_all[i], o, motion))
+        rebound[i] = max(rebound[i], wall_rebound(t, dt, work[i, 0], st[i], p_all[i], o, motion))
     keep = np.zeros(pairs.shape[0], dtype=np.bool_)
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
