@@ -262,3 +262,31 @@ def test_a_member_out_of_reach_leaves_its_group():
     assert released.tolist() == [False, False, True]
     assert not releasable_members(0.0, 1e-2, yy, *args)
     assert not released.any()
+
+
+def test_full_contact_records_are_given_room(monkeypatch):
+    """A macro step that fills a particle's contact records is put back and redone with twice the
+    room: starting from one record per particle gives the run that had room from the start, bit
+    for bit (the saved and restored stepper state is the whole state)."""
+    case = load_case(None, {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.count": 40,
+                            "swarm.length": 0.3, "run.periods": 1})
+    roomy = simulate_swarm(case)
+    monkeypatch.setattr("orelift.swarm.simulate.swarm_event_capacity", lambda c: 1)
+    tight = simulate_swarm(case)
+    assert roomy.ok and tight.ok and len(roomy.pair_contacts) > 40 and len(roomy.wall_contacts) > 40
+    assert np.array_equal(roomy.dataset["x"].to_numpy(), tight.dataset["x"].to_numpy())
+    assert roomy.pair_contacts.equals(tight.pair_contacts) and roomy.wall_contacts.equals(tight.wall_contacts)
+    assert roomy.timing["particle_steps"] == tight.timing["particle_steps"]
+    assert roomy.timing["macro_steps"] == tight.timing["macro_steps"]
+
+
+def test_a_contact_between_groups_is_redone_from_its_onset():
+    """At 11 % solids the macro step's bound now and then fails to foresee a contact between two
+    groups; found overlapping at the step's end, the two groups are put back and redone as one,
+    so no contact's onset goes unresolved."""
+    case = load_case(None, {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.count": 200,
+                            "swarm.length": 0.4, "run.periods": 1})
+    res = simulate_swarm(case)
+    assert res.ok and res.metrics["solids_fraction"] == pytest.approx(0.1125)
+    assert res.timing["redone_contacts"] > 0
+    assert res.timing["missed_contacts"] == 0

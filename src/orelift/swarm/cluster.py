@@ -496,17 +496,16 @@ def own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist
 
 @kernel
 def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o, motion, t_out, samples, events,
-                    counters, st, pair_events, n_pair_events, open_from, material, length, hist):
+                    counters, st, pair_events, n_pair_events, open_from, material, length, hist, alone):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
     as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
     (``releasable_members``) goes on alone with its own stepper
     (``orelift.core.integrator.advance``) to t1, the others together, so that a member near a
-    contact is not stepped at t_c/N for it. Returns (status code, the steps the released members
-    took alone)."""
+    contact is not stepped at t_c/N for it; ``alone[i]`` receives the steps member i took alone.
+    Returns the status code."""
     members = members.copy()
     pairs = pairs.copy()
     released = np.zeros(members.shape[0], dtype=np.bool_)
-    own_steps = 0
     t = t0
     code = status.OK
     while True:
@@ -524,7 +523,7 @@ def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o,
                 before = counters[i, C_STEPS]
                 advance(t1, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
                         terms[i], hs[i], st[i])
-                own_steps += counters[i, C_STEPS] - before
+                alone[i] += counters[i, C_STEPS] - before
                 if st[i, ST_CODE] != status.OK:
                     code = int(st[i, ST_CODE])
         if code != status.OK or n_left <= 1:
@@ -538,4 +537,4 @@ def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o,
             pairs[q, 0], pairs[q, 1] = local[pairs[q, 0]], local[pairs[q, 1]]
         members = members[~released]
         released = np.zeros(members.shape[0], dtype=np.bool_)
-    return code, own_steps
+    return code

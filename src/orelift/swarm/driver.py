@@ -21,10 +21,13 @@ from orelift.core.integrator import (
 from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
 from orelift.swarm.cluster import PE_T_END, advance_cluster, own_stepper_first_stage
 from orelift.swarm.neighbours import image_dz, neighbour_pairs
+from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
 
 # diagnostics of a run
-(D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS, D_GROUP_STEPS) = range(6)
-N_DIAGNOSTICS = 6
+(
+    D_MACRO_STEPS, D_GROUPS, D_GROUPED_PARTICLES, D_LARGEST_GROUP, D_MISSED_CONTACTS, D_GROUP_STEPS, D_REDONE_CONTACTS,
+) = range(7)
+N_DIAGNOSTICS = 7
 
 # the macro step is halved, down to this fraction of swarm.macro_step, while a group joins more
 # than ``max_group`` contact clusters (particles held together by contacts cannot be split)
@@ -270,11 +273,67 @@ def set_voidage(eps, rho_solid, voidage_on, mixture_buoyancy, p_all):
             p_all[i, P_RHO_BUOY] = eps[i] * p_all[i, P_RHO_F] + (1.0 - eps[i]) * rho_solid
 
 
+@kernel
+def group_pairs(n, pairs):
+    """The groups of ``pairs`` (``groups_of``: order, first, local, group) and the pairs of each
+    group as local indices: those of group g are local_pairs[pair_first[g]:pair_first[g + 1]]."""
+    order, first, local, group = groups_of(n, pairs)
+    n_groups = first.shape[0] - 1
+    pair_count = np.zeros(n_groups + 1, dtype=np.int64)
+    for q in range(pairs.shape[0]):
+        pair_count[group[pairs[q, 0]] + 1] += 1
+    pair_first = np.cumsum(pair_count)
+    pair_fill = pair_first[:-1].copy()
+    local_pairs = np.empty((pairs.shape[0], 2), dtype=np.int64)
+    for q in range(pairs.shape[0]):
+        g = group[pairs[q, 0]]
+        local_pairs[pair_fill[g], 0] = local[pairs[q, 0]]
+        local_pairs[pair_fill[g], 1] = local[pairs[q, 1]]
+        pair_fill[g] += 1
+    return order, first, local, group, pair_first, local_pairs
+
+
+@kernel
+def advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms, hs, p_all, o, motion,
+                  t_out, samples, events, counters, st, pair_events, n_pair_events, open_from, material, length, hist,
+                  alone):
+    """Group g through the macro step (t, t_next): a lone particle by its own stepper, a group
+    together (``orelift.swarm.cluster.advance_cluster``). Returns the status code."""
+    members = order[first[g]:first[g + 1]]
+    if members.shape[0] == 1:
+        i = members[0]
+        advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i], terms[i],
+                hs[i], st[i])
+        return int(st[i, ST_CODE])
+    code = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]], radii, work, k, terms, hs,
+                           p_all, o, motion, t_out, samples, events, counters, st, pair_events, n_pair_events,
+                           open_from, material, length, hist, alone)
+    for i in members:
+        own_stepper_first_stage(t_next, i, work, k, terms, hs, st, p_all, o, motion, hist)
+    return code
+
+
+@kernel
+def unforeseen_contacts(candidates, group, work, radii, length):
+    """The candidate pairs of particles in different groups that overlap at the macro step's end:
+    a contact the step's bound did not foresee, to be redone with the two groups as one."""
+    keep = np.zeros(candidates.shape[0], dtype=np.bool_)
+    for q in range(candidates.shape[0]):
+        i, j = candidates[q, 0], candidates[q, 1]
+        if group[i] != group[j]:
+            yi, yj = work[i, 0], work[j, 0]
+            dx, dy = yi[0] - yj[0], yi[1] - yj[1]
+            dz = image_dz(yi[2] - yj[2], length)
+            keep[q] = dx * dx + dy * dy + dz * dz < (radii[i] + radii[j]) ** 2
+    return candidates[keep]
+
+
 @kernel(parallel=True)
 def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, motion, t_out, samples, events, counters,
               work, k, terms, hs, st, pair_events, n_pair_events, material, length, pipe_radius, hist, slab,
-              voidage_on, mixture_buoyancy, lanes, diagnostics):
-    """Integrate the swarm from t = 0 to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``,
+              voidage_on, mixture_buoyancy, lanes, diagnostics, clock, last_groups, resume):
+    """Integrate the swarm from ``clock[0]`` (0, or where a run stopped for room, with ``resume``)
+    to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``,
     ``events``, ``counters``, ``work``, ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
     ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
     partner of higher index. The macro step is at most ``macro_step`` and short enough that the
@@ -282,12 +341,17 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     ``voidage_on`` each particle's P_VOIDAGE follows the local solids fraction at every macro step
     and with ``mixture_buoyancy`` its P_RHO_BUOY the mixture's density (``set_voidage``; the
     caller sets them for t = 0). The groups of a macro step are shared between ``lanes`` threads
-    (``balanced_lanes``). Returns the status code
-    (the first failure of a particle stops the run)."""
+    (``balanced_lanes``); groups found in contact with each other at its end are put back
+    (``orelift.swarm.rollback``) and redone as one. A macro step that fills a particle's contact
+    records is put back whole and the run returns EVENT_OVERFLOW with ``clock`` (the time, the
+    next voidage update) and ``last_groups`` (the last macro step's group of each particle) set to go on from it once
+    the records have room. Returns (status code, time reached); any other failure of a particle
+    stops the run."""
     n = y0.shape[0]
-    for i in prange(n):
-        start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i], terms[i],
-              hs[i], st[i])
+    if not resume:
+        for i in prange(n):
+            start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
+                  terms[i], hs[i], st[i])
     open_from = np.zeros(n, dtype=np.int64)
     volumes = np.empty(n)
     solid_mass = solid_volume = 0.0  # summed in order: a parallel sum would depend on the thread count
@@ -299,14 +363,16 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     d_min = 2.0 * radii.min()
     pos = np.empty((n, 3))
     z = np.empty(n)
-    t = 0.0
-    t_voidage = macro_step  # the local voidage is held for swarm.macro_step
-    group = np.arange(n)
+    saved = np.empty((n, snapshot_width(work, terms, hs, st, counters, events)))
+    steps_before = np.empty(n, dtype=np.int64)
+    alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members released from their group
+    t, t_voidage = clock[0], clock[1]  # the local voidage is held for swarm.macro_step
     code = status.OK
     while t < t_end and code == status.OK:
         dt = t_end - t
-        pairs = np.zeros((0, 2), dtype=np.int64)
+        candidates = pairs = np.zeros((0, 2), dtype=np.int64)
         touching = np.zeros(0, dtype=np.bool_)
+        missed = 0
         if n > 1:
             dt = min(dt, macro_step)
             v_bound = relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos)
@@ -314,7 +380,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
             skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
             candidates = neighbour_pairs(pos, radii, pipe_radius, length, skin)
             pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
-            diagnostics[D_MISSED_CONTACTS] += missed_contacts(pairs, touching, group)
+            missed = missed_contacts(pairs, touching, last_groups)
             while dt > MIN_MACRO_FRACTION * macro_step and most_clusters_in_a_group(n, pairs, touching) > max_group:
                 dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
                 pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
@@ -322,53 +388,67 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 while open_from[i] < n_pair_events[i] and not math.isnan(pair_events[i, open_from[i], PE_T_END]):
                     open_from[i] += 1
         t_next = t + dt if t + dt < t_end else t_end
-        order, first, local, group = groups_of(n, pairs)
-        n_groups = first.shape[0] - 1
-        # the pairs of each group, as local indices
-        pair_count = np.zeros(n_groups + 1, dtype=np.int64)
-        for q in range(pairs.shape[0]):
-            pair_count[group[pairs[q, 0]] + 1] += 1
-        pair_first = np.cumsum(pair_count)
-        pair_fill = pair_first[:-1].copy()
-        local_pairs = np.empty((pairs.shape[0], 2), dtype=np.int64)
-        for q in range(pairs.shape[0]):
-            g = group[pairs[q, 0]]
-            local_pairs[pair_fill[g], 0] = local[pairs[q, 0]]
-            local_pairs[pair_fill[g], 1] = local[pairs[q, 1]]
-            pair_fill[g] += 1
-        codes = np.zeros(n_groups, dtype=np.int64)
-        group_steps = np.zeros(n_groups, dtype=np.int64)  # particle-steps taken in groups
+        pair_first_saved = pair_rows_first(open_from, n_pair_events)
+        pair_saved = np.empty((pair_first_saved[n], pair_events.shape[2]))
+        for i in prange(n):
+            save(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+                 pair_events, n_pair_events)
+            steps_before[i] = counters[i, C_STEPS]
+            alone[i] = 0
+        order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
+        codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
         schedule, lane_first = balanced_lanes(group_costs(first, order, group, pairs, touching, st), lanes)
         for lane in prange(lane_first.shape[0] - 1):
             for r in range(lane_first[lane], lane_first[lane + 1]):
                 g = schedule[r]
-                members = order[first[g]:first[g + 1]]
-                if members.shape[0] == 1:
-                    i = members[0]
-                    advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i],
-                            k[i], terms[i], hs[i], st[i])
-                    codes[g] = int(st[i, ST_CODE])
-                else:
-                    for i in members:
-                        group_steps[g] -= counters[i, C_STEPS]
-                    codes[g], alone = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]],
-                                                      radii, work, k, terms, hs, p_all, o, motion, t_out, samples,
-                                                      events, counters, st, pair_events, n_pair_events, open_from,
-                                                      material, length, hist)
-                    group_steps[g] -= alone
-                    for i in members:
-                        group_steps[g] += counters[i, C_STEPS]
-                        own_stepper_first_stage(t_next, i, work, k, terms, hs, st, p_all, o, motion, hist)
-        for g in range(n_groups):
+                codes[g] = advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms,
+                                         hs, p_all, o, motion, t_out, samples, events, counters, st, pair_events,
+                                         n_pair_events, open_from, material, length, hist, alone)
+        unforeseen = unforeseen_contacts(candidates, group, work, radii, length)
+        redone = 0
+        while unforeseen.shape[0] and np.all(codes == status.OK):  # redo the groups in contact as one
+            redo = np.zeros(first.shape[0] - 1, dtype=np.bool_)
+            for q in range(unforeseen.shape[0]):
+                redo[group[unforeseen[q, 0]]] = redo[group[unforeseen[q, 1]]] = True
+            back = np.zeros(n, dtype=np.bool_)
+            for i in range(n):
+                back[i] = redo[group[i]]
+            for i in prange(n):
+                if back[i]:
+                    restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters,
+                            p_all, events, pair_events, n_pair_events, samples)
+                    alone[i] = 0
+            pairs = np.concatenate((pairs, unforeseen))
+            order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
+            again = np.unique(group[back])
+            codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
+            for r in prange(again.shape[0]):
+                g = again[r]
+                codes[g] = advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms,
+                                         hs, p_all, o, motion, t_out, samples, events, counters, st, pair_events,
+                                         n_pair_events, open_from, material, length, hist, alone)
+            redone += unforeseen.shape[0]
+            unforeseen = unforeseen_contacts(candidates, group, work, radii, length)
+        for g in range(codes.shape[0]):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
+        if code == status.EVENT_OVERFLOW:  # the whole macro step back, for the caller to make room
+            for i in prange(n):
+                restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all,
+                        events, pair_events, n_pair_events, samples)
+            break
+        for g in range(codes.shape[0]):
             size = first[g + 1] - first[g]
             if size > 1:
-                diagnostics[D_GROUP_STEPS] += group_steps[g]
+                for i in order[first[g]:first[g + 1]]:
+                    diagnostics[D_GROUP_STEPS] += counters[i, C_STEPS] - steps_before[i] - alone[i]
                 diagnostics[D_GROUPS] += 1
                 diagnostics[D_GROUPED_PARTICLES] += size
                 diagnostics[D_LARGEST_GROUP] = max(diagnostics[D_LARGEST_GROUP], size)
         diagnostics[D_MACRO_STEPS] += 1
+        diagnostics[D_MISSED_CONTACTS] += missed
+        diagnostics[D_REDONE_CONTACTS] += redone
+        last_groups[:] = group
         t = t_next
         if n > 1 and (t >= t_end or (t >= t_voidage and (voidage_on or mixture_buoyancy))):
             for i in range(n):
@@ -386,4 +466,5 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                             mixture_buoyancy, p_all)
                 for i in prange(n):  # the steppers' first stage with the new values
                     own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
+    clock[0], clock[1] = t, t_voidage
     return code, t

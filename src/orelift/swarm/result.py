@@ -26,7 +26,7 @@ from orelift.result import events_table, json_ready, motion_provenance
 from orelift.simulate import merge_contact_states
 from orelift.swarm import cluster as pc
 from orelift.swarm.driver import (
-    D_GROUP_STEPS, D_GROUPED_PARTICLES, D_GROUPS, D_LARGEST_GROUP, D_MACRO_STEPS, D_MISSED_CONTACTS,
+    D_GROUP_STEPS, D_GROUPED_PARTICLES, D_GROUPS, D_LARGEST_GROUP, D_MACRO_STEPS, D_MISSED_CONTACTS, D_REDONE_CONTACTS,
 )
 
 PAIR_COLUMNS = {
@@ -268,6 +268,7 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
         "grouped_particle_macro_steps": int(diagnostics[D_GROUPED_PARTICLES]),
         "particle_steps_in_groups": int(diagnostics[D_GROUP_STEPS]),
         "largest_group": int(diagnostics[D_LARGEST_GROUP]), "missed_contacts": int(diagnostics[D_MISSED_CONTACTS]),
+        "redone_contacts": int(diagnostics[D_REDONE_CONTACTS]),
     }
     warnings = []
     if diagnostics[D_MISSED_CONTACTS]:

@@ -19,7 +19,8 @@ from orelift.core.params import (
 )
 from orelift.physics.history import N_HS
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
-from orelift.simulate import event_capacity, output_times
+from orelift.core.status import EVENT_OVERFLOW
+from orelift.simulate import output_times
 from orelift.swarm.cluster import N_PAIR_FIELDS
 from orelift.swarm.driver import N_DIAGNOSTICS, local_voidage, run_swarm, set_voidage
 from orelift.swarm.pair import pair_material
@@ -85,8 +86,8 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     sampled.run.__dict__.update(samples_per_period=case.swarm.samples_per_period, output_step=None)
     t_out, _ = output_times(sampled)
     samples = np.full((n, len(t_out), N_SAMPLE), np.nan)
-    events = np.empty((n, event_capacity(case), N_EVENT_FIELDS))
-    pair_events = np.full((n, pair_capacity(case), N_PAIR_FIELDS), np.nan)
+    events = np.empty((n, swarm_event_capacity(case), N_EVENT_FIELDS))
+    pair_events = np.full((n, swarm_event_capacity(case), N_PAIR_FIELDS), np.nan)
     n_pair = np.zeros(n, dtype=np.int64)
     counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
     work = np.zeros((n, 6, N_STATE))
@@ -106,16 +107,33 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     pt, ct = case.particle, case.contact
     material = pair_material(pt.youngs_modulus, pt.poisson_ratio, ct.restitution, ct.tangential_restitution, ct.friction,
                              ct.normal_force == "clipped")
+    clock = np.array([0.0, macro])  # the time reached, the next update of the local voidage
+    last_groups = np.arange(n)
+    resume = False
     w0 = time.perf_counter()
-    code, t_final = run_swarm(
-        y0, case.duration, macro, case.swarm.skin, case.swarm.max_group, diameters / 2, p_all, o, motion, t_out, samples, events, counters,
-        work, k, terms, hs, st, pair_events, n_pair, material, case.swarm.length, case.riser.diameter / 2,
-        np.zeros((0, 5)), slab, voidage_on, mixture, numba.get_num_threads(), diagnostics)
+    while True:
+        code, t_final = run_swarm(
+            y0, case.duration, macro, case.swarm.skin, case.swarm.max_group, diameters / 2, p_all, o, motion, t_out,
+            samples, events, counters, work, k, terms, hs, st, pair_events, n_pair, material, case.swarm.length,
+            case.riser.diameter / 2, np.zeros((0, 5)), slab, voidage_on, mixture, numba.get_num_threads(), diagnostics,
+            clock, last_groups, resume)
+        if code != EVENT_OVERFLOW:
+            break
+        # a macro step filled a particle's contact records: it was put back, the records get room
+        events, pair_events = doubled(events, 0.0), doubled(pair_events, np.nan)
+        resume = True
     wall = time.perf_counter() - w0
     return finish_swarm(case, cases, int(code), float(t_final), t_out, samples, events, st, pair_events, n_pair,
                         counters, diagnostics, wall)
 
 
-def pair_capacity(case: Case) -> int:
-    """Pair contact records kept per particle (as the first of its pairs)."""
-    return int(100 * case.duration / case.period) + 200
+def swarm_event_capacity(case: Case) -> int:
+    """Wall and pair contact records kept per particle at first (a run doubles them as it needs)."""
+    return int(10 * case.duration / case.period) + 20
+
+
+def doubled(records: np.ndarray, fill: float) -> np.ndarray:
+    """``records`` (particle, record, field) with room for twice the records per particle."""
+    out = np.full((records.shape[0], 2 * records.shape[1], records.shape[2]), fill)
+    out[:, :records.shape[1]] = records
+    return out
