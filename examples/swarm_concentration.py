@@ -40,7 +40,7 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
                      "wall_collisions_per_particle_per_period": single.metrics["collisions_per_period"],
                      "pair_collisions_per_particle_per_period": 0.0,
                      "mean_wall_impact_speed": single.events["impact_normal_speed"].mean(), "missed_contacts": 0,
-                     "integrate_s": single.timing["integrate_s"]})
+                     "redone_contacts": 0, "integrate_s": single.timing["integrate_s"]})
         for sizes, extra in SPREADS.items():
             for phi in fractions:
                 res = simulate_swarm(load_case(None, {**base, **extra, "swarm.concentration": phi, "swarm.length": length}))
@@ -51,7 +51,8 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
                              "solids_fraction": m.get("solids_fraction", phi), "particles": res.dataset.sizes["particle"],
                              **{k: m.get(k, float("nan")) for k in COLUMNS[:3]},
                              "mean_wall_impact_speed": m["wall_impact_speed"]["mean"] if m else float("nan"),
-                             "missed_contacts": res.timing["missed_contacts"], "integrate_s": res.timing["integrate_s"]})
+                             "missed_contacts": res.timing["missed_contacts"], "redone_contacts": res.timing["redone_contacts"],
+                             "integrate_s": res.timing["integrate_s"]})
     return pd.DataFrame(rows)
 
 

@@ -3,8 +3,9 @@ particles that cannot reach another are advanced by their own adaptive stepper
 (``orelift.core.integrator.advance``: the single-particle core, wall contacts included), and
 each group that may touch (a cluster of the neighbour pairs found with a skin that covers the
 macro step's relative motion) is integrated together (``orelift.swarm.cluster``), in parallel
-over groups. A lone particle is never interrupted: one particle runs exactly as
-``orelift.simulate``.
+over groups; groups found in contact with each other at the macro step's end are redone as one
+from its start (``orelift.swarm.rollback``). A lone particle is never interrupted: one particle
+runs exactly as ``orelift.simulate``.
 """
 
 import math
@@ -332,9 +333,9 @@ def unforeseen_contacts(candidates, group, work, radii, length):
 def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, motion, t_out, samples, events, counters,
               work, k, terms, hs, st, pair_events, n_pair_events, material, length, pipe_radius, hist, slab,
               voidage_on, mixture_buoyancy, lanes, diagnostics, clock, last_groups, resume):
-    """Integrate the swarm from ``clock[0]`` (0, or where a run stopped for room, with ``resume``)
-    to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``,
-    ``events``, ``counters``, ``work``, ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
+    """Integrate the swarm from ``clock[0]`` (0, or with ``resume`` where a run stopped for room)
+    to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``, ``events``, ``counters``, ``work``,
+    ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
     ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
     partner of higher index. The macro step is at most ``macro_step`` and short enough that the
     neighbour skin it needs stays below ``skin_fraction`` of the smallest diameter. With
@@ -343,10 +344,10 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     caller sets them for t = 0). The groups of a macro step are shared between ``lanes`` threads
     (``balanced_lanes``); groups found in contact with each other at its end are put back
     (``orelift.swarm.rollback``) and redone as one. A macro step that fills a particle's contact
-    records is put back whole and the run returns EVENT_OVERFLOW with ``clock`` (the time, the
-    next voidage update) and ``last_groups`` (the last macro step's group of each particle) set to go on from it once
-    the records have room. Returns (status code, time reached); any other failure of a particle
-    stops the run."""
+    records is put back whole and the run returns EVENT_OVERFLOW, ``clock`` (the time, the next
+    voidage update) and ``last_groups`` (each particle's group in the last macro step) set to go
+    on from there once the records have room. Returns (status code, time reached); any other
+    failure of a particle stops the run."""
     n = y0.shape[0]
     if not resume:
         for i in prange(n):
