@@ -49,7 +49,6 @@ def run(count: int, periods: float, fluid: str, length: float | None = None) -> 
         "section_length_m": case.swarm.length, "steps_in_groups_share": t["particle_steps_in_groups"] / t["particle_steps"],
         "wall_contacts": t["wall_contacts"], "pair_contacts": t["pair_contacts"], "macro_steps": t["macro_steps"],
         "largest_group": t["largest_group"], "missed_contacts": t["missed_contacts"],
-        "redone_contacts": t["redone_contacts"],
         "cost_per_particle_period_s": t["integrate_s"] / count / periods,
         "transport_velocity_over_U": res.metrics["transport_velocity_over_U"] if res.metrics else None,
     }
