@@ -272,7 +272,8 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
     }
     warnings = []
     if diagnostics[D_MISSED_CONTACTS]:
-        warnings.append(f"{int(diagnostics[D_MISSED_CONTACTS])} pair overlaps were found at a macro step's end that "
-                        "its neighbour skin did not foresee (their onset was not resolved): lower swarm.macro_step")
+        warnings.append(f"{int(diagnostics[D_MISSED_CONTACTS])} pair overlaps were found at a macro step's start "
+                        "between particles that were not neighbours at the last one's (their onset was not resolved): "
+                        "lower swarm.macro_step")
     return SwarmResult(case=case, status=name, t_final=t_final, dataset=ds, wall_contacts=walls, pair_contacts=pairs,
                        metrics=metrics, per_particle=per_particle, profile=profile, timing=timing, warnings=warnings)
