@@ -9,11 +9,13 @@ fluid forces are held through the contact steps (``solver.contact_fluid_forces =
 ``--every-stage`` evaluates them at every stage). Per count: integration wall time
 (``SwarmResult.timing["integrate_s"]``, warm: the kernel is compiled by a first small run),
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
-particle-steps per second and per core, wall and pair contacts resolved, and the cost per particle
-and period relative to N = 1 (the single-particle core: one particle runs exactly as
-``orelift.simulate``). With 50, 500 and 2000 among the counts, 50 and 200 particles also run at
-11 % (0.1 and 0.4 m sections): the growth from 50 to 2000 at a fixed solids fraction. The anchor beside the steps per core: a LAMMPS granular chute flow runs about
-2e7 particle-steps/s/core with simple Hooke contacts and no fluid (LAMMPS benchmarks page, "chute").
+particle-steps per second and per core, wall and pair contacts resolved (and those redone for a
+contact between groups), and the cost per particle and period relative to the single-particle
+core (``orelift.simulate``, the median of five runs before the rows and five after). With 50,
+500 and 2000 among the counts, 50 and 200 particles also run at 11 % (0.1 and 0.4 m sections):
+the growth from 50 to 2000 at a fixed solids fraction. The anchor beside the steps per core: a
+LAMMPS granular chute flow runs about 2e7 particle-steps/s/core with simple Hooke contacts and no
+fluid (LAMMPS benchmarks page, "chute").
 """
 
 from __future__ import annotations
@@ -62,14 +64,16 @@ def main() -> None:
     args = ap.parse_args()
     fluid = "every_stage" if args.every_stage else "held"
     run(2, 1.0, fluid)  # compile (or load) the kernels
+    lone = load_case(None, {**BASE, "run.periods": args.periods})
+    simulate(lone)  # warm
+    singles = [simulate(lone).timing["integrate_s"] for _ in range(5)]
     rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
     by_n = {r["particles"]: r for r in rows}
     fixed = []  # at the 11 % of N = 500 and 2000: 50 and 200 particles in 0.1 and 0.4 m
     if 50 in by_n and 500 in by_n and 2000 in by_n:
         fixed = [run(n, args.periods, fluid, n / 500) for n in (50, 200)] + [by_n[500], by_n[2000]]
-    lone = load_case(None, {**BASE, "run.periods": args.periods})
-    simulate(lone)  # warm
-    single = statistics.median(simulate(lone).timing["integrate_s"] for _ in range(5)) / args.periods
+    singles += [simulate(lone).timing["integrate_s"] for _ in range(5)]  # before and after: a drifting machine
+    single = statistics.median(singles) / args.periods
     for r in rows + fixed:
         r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
     growth = None
@@ -78,7 +82,8 @@ def main() -> None:
                   "time_ratio_2000_over_50_at_11_percent": by_n[2000]["wall_s"] / fixed[0]["wall_s"],
                   "n_log_n_ratio": 40 * math.log(2000) / math.log(50)}
     report = {"machine_cores": numba.get_num_threads(), "periods": args.periods, "contact_fluid_forces": fluid,
-              "single_particle_core_s_per_period": single, "rows": rows, "growth": growth,
+              "single_particle_core_s_per_period": single,
+              "single_particle_runs_s": singles, "rows": rows, "growth": growth,
               "rows_at_11_percent": fixed,
               "lammps_chute_particle_steps_per_s_per_core": LAMMPS_CHUTE}
     if args.json:
