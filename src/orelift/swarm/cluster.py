@@ -217,8 +217,12 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
     hs = np.zeros((n_m, N_HS))
     wall_open = np.zeros(n_m, dtype=np.int64)  # member's wall record open
     wall_in = np.empty(n_m)  # member's wall overlap at t
+    wall_end = np.empty(n_m)  # and at the end of the step just taken
+    speed_at_t = -np.ones(n_m)  # member's speed relative to the wall at t where known, else -1
+    speed_end = -np.ones(n_m)  # and at the end of the step just taken
     pair_rec = -np.ones(n_p, dtype=np.int64)  # open pair record (row of pair_events[first])
     pair_in = np.empty(n_p)  # pair overlap at t
+    pair_end = np.empty(n_p)  # and at the end of the step just taken
     force0 = np.zeros((n_m, 3))  # wall contact force at t
     h = 1e300
     for m in range(n_m):
@@ -310,11 +314,15 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
             i = members[m]
             y1m = ynew[m * N_STATE:(m + 1) * N_STATE]
             g1 = overlap(t + h, y1m, p_all[i], o, motion)
+            wall_end[m] = g1
             closed = wall_open[m] == 0
             # interior points only where the wall is in reach at the larger end speed (``_may_touch``)
-            interior = closed and max(wall_in[m], g1) > -2.0 * h * max(
-                _wall_speed(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion),
-                _wall_speed(t + h, y1m, p_all[i], o, motion))
+            interior = False
+            if closed:
+                if speed_at_t[m] < 0.0:
+                    speed_at_t[m] = _wall_speed(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+                speed_end[m] = _wall_speed(t + h, y1m, p_all[i], o, motion)
+                interior = max(wall_in[m], g1) > -2.0 * h * max(speed_at_t[m], speed_end[m])
             th = _crossing(0, m, closed, interior, wall_in[m], g1, t, h, yy, k, members, pairs, radii, p_all, o,
                            motion, length, buf_a, buf_b)
             if 0.0 <= th < theta_cut:
@@ -323,6 +331,7 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
             a, b = pairs[q, 0], pairs[q, 1]
             ya1, yb1 = ynew[a * N_STATE:(a + 1) * N_STATE], ynew[b * N_STATE:(b + 1) * N_STATE]
             g1 = -pair_geometry(ya1, yb1, radii[members[a]], radii[members[b]], length)[0]
+            pair_end[q] = g1
             closed = pair_rec[q] < 0
             interior = closed and max(pair_in[q], g1) > -2.0 * h * max(
                 _pair_speed(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE]), _pair_speed(ya1, yb1))
@@ -396,7 +405,12 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
             i = members[m]
             counters[i, C_RHS] += 1
             counters[i, C_STEPS] += 1
-            wall_in[m] = overlap(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+            if theta_cut == 1.0:  # the step's end, as found for its crossings
+                wall_in[m] = wall_end[m]
+                speed_at_t[m] = speed_end[m] if wall_open[m] == 0 else -1.0
+            else:
+                wall_in[m] = overlap(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+                speed_at_t[m] = -1.0
             if wall_open[m]:
                 counters[i, C_CONTACT_STEPS] += 1
                 ev = events[i, int(st[i, ST_N_EV]) - 1]
@@ -408,8 +422,11 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
                 force0[m, c] = terms[m, T_CONTACT, c]
         for q in range(n_p):
             a, b = pairs[q, 0], pairs[q, 1]
-            pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
-                                        radii[members[a]], radii[members[b]], length)[0]
+            if theta_cut == 1.0:
+                pair_in[q] = pair_end[q]
+            else:
+                pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+                                            radii[members[a]], radii[members[b]], length)[0]
             if pair_rec[q] >= 0:
                 ev = pair_events[members[a], pair_rec[q]]
                 ev[PE_STEPS] += 1.0
