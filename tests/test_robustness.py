@@ -215,3 +215,19 @@ def test_event_buffer_overflow_is_a_status():
                               np.full((5, N_SAMPLE), np.nan), np.empty((2, N_EVENT_FIELDS)),
                               np.zeros(N_COUNTERS, dtype=np.int64), np.zeros((0, 5)), np.zeros(N_STATE))
     assert status.NAMES[code] == "event_overflow" and n_ev == 2 and t < case.duration
+
+
+def test_full_contact_records_are_given_room(monkeypatch):
+    """A run that fills its contact records is rerun with twice the room until they suffice: from
+    one record at first, single and batched runs give the roomy run's contacts and metrics."""
+    import importlib
+
+    core = importlib.import_module("orelift.simulate")  # the module (the package exports its function)
+    case = load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 6})
+    roomy, (roomy_batch,) = simulate(case), core.simulate_many([case], keep="series")
+    monkeypatch.setattr(core, "event_capacity", lambda c: 1)
+    tight, (tight_batch,) = simulate(case), core.simulate_many([case], keep="series")
+    assert len(roomy.events) > 4 and roomy.status == tight.status == tight_batch.status == "ok"
+    for a, b in ((roomy, tight), (roomy_batch, tight_batch)):
+        assert a.events.equals(b.events) and a.metrics == b.metrics
+        assert a.dataset["particle_position"].equals(b.dataset["particle_position"])

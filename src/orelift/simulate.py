@@ -63,6 +63,7 @@ def output_times(case: Case, window_only: bool = False) -> tuple[np.ndarray, np.
 
 
 def event_capacity(case: Case) -> int:
+    """Contact records kept at first (a run that fills them is rerun with twice the room)."""
     return int(50 * case.duration / case.period) + 100
 
 
@@ -217,13 +218,18 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     """
     run = backend_function(backend)
     prep = prepare(case)
-    samples = np.full((len(prep.t_out), N_SAMPLE), np.nan)
-    events = np.empty((event_capacity(case), N_EVENT_FIELDS))
-    counters = np.zeros(N_COUNTERS, dtype=np.int64)
-    y_final = np.zeros(len(prep.y0))
+    capacity = event_capacity(case)
     w0 = time.perf_counter()
-    code, n_ev, t_final = run(prep.y0, prep.t_end, prep.p, prep.o, prep.motion, prep.t_out, samples, events, counters,
-                              prep.hist, y_final)
+    while True:  # a run is deterministic: the rerun with more room is the run that had it
+        samples = np.full((len(prep.t_out), N_SAMPLE), np.nan)
+        events = np.empty((capacity, N_EVENT_FIELDS))
+        counters = np.zeros(N_COUNTERS, dtype=np.int64)
+        y_final = np.zeros(len(prep.y0))
+        code, n_ev, t_final = run(prep.y0, prep.t_end, prep.p, prep.o, prep.motion, prep.t_out, samples, events,
+                                  counters, prep.hist, y_final)
+        if code != status.EVENT_OVERFLOW:
+            break
+        capacity *= 2
     wall = time.perf_counter() - w0
     return finish(prep, code, n_ev, t_final, samples, events, counters, wall, backend, y_final)
 
@@ -250,12 +256,14 @@ def simulate_many(cases: list[Case], keep: str = "metrics") -> list[Result]:
     return results
 
 
-def _run_batch(preps: list[Prepared], window_only: bool) -> list[Result]:
-    """``simulate_many`` for cases whose motion arrays and states have one shape."""
+def _run_batch(preps: list[Prepared], window_only: bool, capacity: int = 0) -> list[Result]:
+    """``simulate_many`` for cases whose motion arrays and states have one shape; the cases that
+    fill their ``capacity`` contact records (at least each case's ``event_capacity``) are rerun
+    with twice the room."""
     from orelift.core.batch import integrate_batch
 
     n, n_out = len(preps), max(len(pr.t_out) for pr in preps)
-    cap = max(event_capacity(pr.case) for pr in preps)
+    cap = max([capacity] + [event_capacity(pr.case) for pr in preps])
     t_out = np.full((n, n_out), np.inf)  # padding is never reached
     for i, pr in enumerate(preps):
         t_out[i, : len(pr.t_out)] = pr.t_out
@@ -277,8 +285,13 @@ def _run_batch(preps: list[Prepared], window_only: bool) -> list[Result]:
         t_out, samples, events, counters, hist, y_final, codes, n_evs, t_final,
     )
     wall = time.perf_counter() - w0
-    return [
+    results = [
         finish(pr, codes[i], n_evs[i], t_final[i], samples[i, : len(pr.t_out)], events[i], counters[i],
                wall, "compiled-batch", y_final[i], keep_series=not window_only)
         for i, pr in enumerate(preps)
     ]
+    full = [i for i in range(n) if codes[i] == status.EVENT_OVERFLOW]
+    if full:
+        for i, r in zip(full, _run_batch([preps[i] for i in full], window_only, 2 * cap)):
+            results[i] = r
+    return results
