@@ -290,3 +290,27 @@ def test_a_contact_between_groups_is_redone_from_its_onset():
     assert res.ok and res.metrics["solids_fraction"] == pytest.approx(0.1125)
     assert res.timing["redone_contacts"] > 0
     assert res.timing["missed_contacts"] == 0
+
+
+def test_a_chain_of_contacts_across_groups_is_redone_until_none_is_left():
+    """A sphere hits the first of three at rest in a row, 0.1 mm apart, fluid forces off: inside
+    one macro step the impact runs down the row, each sphere out of reach of the next when the
+    step began (and when its group would let the next go on alone). Every contact found without
+    a record at the step's end is redone with its groups as one, held together, until none is
+    left: each impact is resolved from its onset, at the speed the restitution gives the one
+    before it, momentum conserved (the previous code let the third sphere pass through the
+    fourth, their contact never opened)."""
+    e, speed, gap = 0.76, 1.0, 1e-4
+    case = load_case(None, {**VACUUM, "swarm.count": 4, "riser.motion.amplitude": 0.0, "riser.diameter": 0.5,
+                            "riser.motion.frequency": 40.0, "run.periods": 1, "swarm.length": 0.5,
+                            "swarm.macro_step": 0.01, "contact.restitution": e})
+    z = [0.1 + m * (D_P + gap) for m in range(4)]
+    res = simulate_swarm(case, [[0, 0, zm] for zm in z], [[0, 0, speed], [0, 0, 0], [0, 0, 0], [0, 0, 0]])
+    assert res.ok and res.timing["missed_contacts"] == 0 and res.timing["redone_contacts"] >= 2
+    first = res.pair_contacts.groupby(["particle_i", "particle_j"]).first()  # the table runs in time
+    assert {(0, 1), (1, 2), (2, 3)} <= set(first.index)
+    chain = [first.loc[(m, m + 1), "impact_normal_speed"] for m in range(3)]
+    assert chain == pytest.approx([speed * ((1 + e) / 2) ** m for m in range(3)], rel=5e-3)
+    vz = res.dataset["vz"].to_numpy()
+    assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * vz[:, 0].sum()  # equal masses
+    assert np.all(np.diff(res.dataset["z"].to_numpy()[:, -1]) > D_P)  # still in their order, none overlapping

@@ -181,7 +181,7 @@ def _open_pair(ev, t, ya, yb, ia, ib, ra, rb, ma, mb, material, length, motion):
 
 @kernel
 def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, samples, events, counters, st,
-             pair_events, n_pair_events, open_from, material, length, hist, released):
+             pair_events, n_pair_events, open_from, material, length, hist, released, together):
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
     t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
     member's state is ``work[i, 0]`` (in, and out), its stepper row ``st[i]`` is read for its
@@ -189,8 +189,9 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
     single-particle core, every contact's start and end is located on the dense output and the
     step cut there, the contact force acts only inside the contact, and its first
     SUSTAINED_CONTACT t_c are stepped at t_c/N. Wall contacts go to ``events[i]``, pair contacts
-    to ``pair_events[first particle]`` (``open_from[i]``: where i's open pair records begin).
-    Every RELEASE_EVERY steps the members that no other can reach before t1
+    to ``pair_events[first particle]`` (``open_from[i]``: where i's open pair records begin); a
+    pair found overlapping at t0 without an open record (its onset missed) is opened at t0.
+    Unless ``together``, every RELEASE_EVERY steps the members that no other can reach before t1
     (``releasable_members``) are marked in ``released`` and the segment ends there. Returns
     (status code, time reached).
     """
@@ -239,12 +240,23 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
         yy[base + 3 * q:base + 3 * q + 3] = 0.0
         pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
                                     radii[first], radii[second], length)[0]
-        for r in range(open_from[first], n_pair_events[first]):
-            ev = pair_events[first, r]
-            if math.isnan(ev[PE_T_END]) and int(ev[PE_J]) == second:
-                pair_rec[q] = r
-                for c in range(3):
-                    yy[base + 3 * q + c] = ev[PE_SPRING + c]
+        pair_rec[q] = open_pair_record(first, second, pair_events, n_pair_events, open_from)
+        if pair_rec[q] >= 0:
+            for c in range(3):
+                yy[base + 3 * q + c] = pair_events[first, pair_rec[q], PE_SPRING + c]
+    code = status.OK
+    for q in range(n_p):  # overlapping, unrecorded: a contact whose onset was missed, resolved from here
+        if pair_rec[q] < 0 and pair_in[q] > 0.0:
+            a, b = pairs[q, 0], pairs[q, 1]
+            ia, ib = members[a], members[b]
+            r = n_pair_events[ia]
+            if r >= pair_events.shape[1]:
+                code = status.EVENT_OVERFLOW
+                break
+            _open_pair(pair_events[ia, r], t0, yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+                       ia, ib, radii[ia], radii[ib], masses[a], masses[b], material, length, motion)
+            n_pair_events[ia] = r + 1
+            pair_rec[q] = r
     rtol, atol = p_all[members[0], P_RTOL], p_all[members[0], P_ATOL]
     n_steps_contact = p_all[members[0], P_CONTACT_STEPS]
     h_free = p_all[members[0], P_H_FREE]
@@ -255,10 +267,9 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
         force0[m] = terms[m, T_CONTACT]
     hold_option = o[O_HOLD_FLUID] == 1
     i_out = int(st[members[0], ST_I_OUT])
-    code = status.OK
     accepted = 0
     released[:] = False
-    while t < t1:
+    while t < t1 and code == status.OK:
         # the step: free-flight limit, and t_c/N through the first t_c of each contact (a contact's
         # start is located on the dense output and cuts the step, as in the single-particle core)
         h = min(h, h_free, t1 - t)
@@ -433,7 +444,7 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
                 ev[PE_MAX_OVERLAP] = max(ev[PE_MAX_OVERLAP], pair_in[q])
         h = h_next
         accepted += 1
-        if accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, yy, k[0], members, pairs, pair_rec, wall_open,
+        if not together and accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, yy, k[0], members, pairs, pair_rec, wall_open,
                                                                  wall_in, radii, p_all, o, motion, length, released):
             break
     # hand the members back to their own steppers
@@ -456,6 +467,16 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
         if code != status.OK:
             row[ST_CODE] = code
     return code, t
+
+
+@kernel
+def open_pair_record(i, j, pair_events, n_pair_events, open_from):
+    """The row of the open contact record of particles i < j in ``pair_events[i]``, or -1."""
+    for r in range(open_from[i], n_pair_events[i]):
+        ev = pair_events[i, r]
+        if math.isnan(ev[PE_T_END]) and int(ev[PE_J]) == j:
+            return r
+    return -1
 
 
 @kernel
@@ -513,13 +534,13 @@ def own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist
 
 @kernel
 def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o, motion, t_out, samples, events,
-                    counters, st, pair_events, n_pair_events, open_from, material, length, hist, alone):
+                    counters, st, pair_events, n_pair_events, open_from, material, length, hist, alone, together):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
     as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
     (``releasable_members``) goes on alone with its own stepper
     (``orelift.core.integrator.advance``) to t1, the others together, so that a member near a
-    contact is not stepped at t_c/N for it; ``alone[i]`` receives the steps member i took alone.
-    Returns the status code."""
+    contact is not stepped at t_c/N for it, unless ``together``; ``alone[i]`` receives the steps
+    member i took alone. Returns the status code."""
     members = members.copy()
     pairs = pairs.copy()
     released = np.zeros(members.shape[0], dtype=np.bool_)
@@ -527,7 +548,7 @@ def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o,
     code = status.OK
     while True:
         code, t = _segment(t, t1, members, pairs, radii, work, p_all, o, motion, t_out, samples, events, counters, st,
-                           pair_events, n_pair_events, open_from, material, length, hist, released)
+                           pair_events, n_pair_events, open_from, material, length, hist, released, together)
         if code != status.OK or t >= t1:
             break
         n_left = members.shape[0] - released.sum()

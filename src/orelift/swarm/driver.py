@@ -20,7 +20,7 @@ from orelift.core.integrator import (
     C_STEPS, ST_CODE, ST_IN_PHASE, advance, start,
 )
 from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
-from orelift.swarm.cluster import PE_T_END, advance_cluster, own_stepper_first_stage
+from orelift.swarm.cluster import PE_T_END, advance_cluster, open_pair_record, own_stepper_first_stage
 from orelift.swarm.neighbours import image_dz, neighbour_pairs
 from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
 
@@ -149,17 +149,6 @@ def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
         bound = max(bound, speed)
         bound = max(bound, speed + wall_rebound(t, dt, y, st[i], p_all[i], o, motion))
     return max(bound, 1e-9)
-
-
-@kernel
-def missed_contacts(pairs, touching, group):
-    """Pairs overlapping now (``touching``) that the last macro step put in different groups: a
-    contact the step's bound did not foresee (resolved from here on, its onset missed)."""
-    missed = 0
-    for q in range(pairs.shape[0]):
-        if touching[q] and group[pairs[q, 0]] != group[pairs[q, 1]]:
-            missed += 1
-    return missed
 
 
 @kernel
@@ -297,9 +286,10 @@ def group_pairs(n, pairs):
 @kernel
 def advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms, hs, p_all, o, motion,
                   t_out, samples, events, counters, st, pair_events, n_pair_events, open_from, material, length, hist,
-                  alone):
+                  alone, together):
     """Group g through the macro step (t, t_next): a lone particle by its own stepper, a group
-    together (``orelift.swarm.cluster.advance_cluster``). Returns the status code."""
+    together (``orelift.swarm.cluster.advance_cluster``; with ``together`` no member leaves it).
+    Returns the status code."""
     members = order[first[g]:first[g + 1]]
     if members.shape[0] == 1:
         i = members[0]
@@ -308,31 +298,115 @@ def advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, wo
         return int(st[i, ST_CODE])
     code = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]], radii, work, k, terms, hs,
                            p_all, o, motion, t_out, samples, events, counters, st, pair_events, n_pair_events,
-                           open_from, material, length, hist, alone)
+                           open_from, material, length, hist, alone, together)
     for i in members:
         own_stepper_first_stage(t_next, i, work, k, terms, hs, st, p_all, o, motion, hist)
     return code
 
 
 @kernel
-def unforeseen_contacts(candidates, group, work, radii, length):
-    """The candidate pairs of particles in different groups that overlap at the macro step's end:
-    a contact the step's bound did not foresee, to be redone with the two groups as one."""
+def unresolved_contacts(candidates, work, radii, length, pair_events, n_pair_events, open_from):
+    """The candidate pairs that overlap now without an open contact record: a contact whose onset
+    no group resolved (the macro step's bound, or a member's release from its group, did not
+    foresee it)."""
     keep = np.zeros(candidates.shape[0], dtype=np.bool_)
     for q in range(candidates.shape[0]):
         i, j = candidates[q, 0], candidates[q, 1]
-        if group[i] != group[j]:
-            yi, yj = work[i, 0], work[j, 0]
-            dx, dy = yi[0] - yj[0], yi[1] - yj[1]
-            dz = image_dz(yi[2] - yj[2], length)
-            keep[q] = dx * dx + dy * dy + dz * dz < (radii[i] + radii[j]) ** 2
+        yi, yj = work[i, 0], work[j, 0]
+        dx, dy = yi[0] - yj[0], yi[1] - yj[1]
+        dz = image_dz(yi[2] - yj[2], length)
+        keep[q] = (dx * dx + dy * dy + dz * dz < (radii[i] + radii[j]) ** 2
+                   and open_pair_record(i, j, pair_events, n_pair_events, open_from) < 0)
     return candidates[keep]
 
 
+@kernel
+def redoable(unresolved, pairs, held, n):
+    """Of the ``unresolved`` contacts, those a redo can resolve: a pair not yet among ``pairs``
+    (the two groups become one, or the pair joins its group), or one whose group, not yet
+    ``held`` together, let a member go on alone too early. Returns them and, of them, the new pairs."""
+    keys = np.sort(pairs[:, 0] * n + pairs[:, 1])
+    redo = np.zeros(unresolved.shape[0], dtype=np.bool_)
+    new = np.zeros(unresolved.shape[0], dtype=np.bool_)
+    for q in range(unresolved.shape[0]):
+        key = unresolved[q, 0] * n + unresolved[q, 1]
+        at = np.searchsorted(keys, key)
+        new[q] = at == keys.shape[0] or keys[at] != key
+        redo[q] = new[q] or not held[unresolved[q, 0]]  # a known pair is inside one group
+    return unresolved[redo], unresolved[new]
+
+
+# The parallel phases of a macro step, each a kernel of its own with one explicit parallel loop
+# over particles or groups: the driver around them is serial code. (In a parallel function numba
+# turns every array expression into a parallel loop too, and its array analysis got one of them
+# wrong: the redo's ``np.all(codes == OK)``, on an array that the loop body had made anew,
+# shorter, read past the array's end, so that a redo was now and then skipped.)
+
+
 @kernel(parallel=True)
+def start_all(y0, p_all, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
+    """Every particle's stepper at t = 0 (``orelift.core.integrator.start``)."""
+    for i in prange(y0.shape[0]):
+        start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i], terms[i],
+              hs[i], st[i])
+
+
+@kernel(parallel=True)
+def save_all(saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+             pair_events, n_pair_events, steps_before, alone):
+    """Every particle's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``)."""
+    for i in prange(saved.shape[0]):
+        save(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+             pair_events, n_pair_events)
+        steps_before[i] = counters[i, C_STEPS]
+        alone[i] = 0
+
+
+@kernel(parallel=True)
+def restore_marked(back, saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all,
+                   events, pair_events, n_pair_events, samples, alone):
+    """The particles marked in ``back`` put back to the macro step's start (``orelift.swarm.rollback.restore``)."""
+    for i in prange(back.shape[0]):
+        if back[i]:
+            restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all,
+                    events, pair_events, n_pair_events, samples)
+            alone[i] = 0
+
+
+@kernel(parallel=True)
+def advance_lanes(schedule, lane_first, codes, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms,
+                  hs, p_all, o, motion, t_out, samples, events, counters, st, pair_events, n_pair_events, open_from,
+                  material, length, hist, alone, together):
+    """The groups schedule[lane_first[l]:lane_first[l + 1]] of each lane l through the macro step
+    (``advance_group``), the lanes in parallel; each group's status code into ``codes``."""
+    for lane in prange(lane_first.shape[0] - 1):
+        for r in range(lane_first[lane], lane_first[lane + 1]):
+            g = schedule[r]
+            codes[g] = advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms, hs,
+                                     p_all, o, motion, t_out, samples, events, counters, st, pair_events,
+                                     n_pair_events, open_from, material, length, hist, alone, together)
+
+
+@kernel(parallel=True)
+def first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist):
+    """Every particle's first stage at t afresh (``orelift.swarm.cluster.own_stepper_first_stage``)."""
+    for i in prange(work.shape[0]):
+        own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
+
+
+@kernel
+def all_ok(codes):
+    """Whether every group's status code is OK."""
+    for c in codes:
+        if c != status.OK:
+            return False
+    return True
+
+
+@kernel
 def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, motion, t_out, samples, events, counters,
               work, k, terms, hs, st, pair_events, n_pair_events, material, length, pipe_radius, hist, slab,
-              voidage_on, mixture_buoyancy, lanes, diagnostics, clock, last_groups, resume):
+              voidage_on, mixture_buoyancy, lanes, diagnostics, clock, resume):
     """Integrate the swarm from ``clock[0]`` (0, or with ``resume`` where a run stopped for room)
     to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``, ``events``, ``counters``, ``work``,
     ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
@@ -342,20 +416,19 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     ``voidage_on`` each particle's P_VOIDAGE follows the local solids fraction at every macro step
     and with ``mixture_buoyancy`` its P_RHO_BUOY the mixture's density (``set_voidage``; the
     caller sets them for t = 0). The groups of a macro step are shared between ``lanes`` threads
-    (``balanced_lanes``); groups found in contact with each other at its end are put back
-    (``orelift.swarm.rollback``) and redone as one. A macro step that fills a particle's contact
-    records is put back whole and the run returns EVENT_OVERFLOW, ``clock`` (the time, the next
-    voidage update) and ``last_groups`` (each particle's group in the last macro step) set to go
-    on from there once the records have room. Returns (status code, time reached); any other
-    failure of a particle stops the run."""
+    (``balanced_lanes``); a contact found at its end that no group resolved
+    (``unresolved_contacts``) puts the groups of its pair back (``orelift.swarm.rollback``) to be
+    redone as one, its members held together, until none is left or none can be redone so. A
+    macro step that fills a particle's contact records is put back whole and the run returns
+    EVENT_OVERFLOW with ``clock`` (the time, the next voidage update) set to go on from there once
+    the records have room. Returns (status code, time reached); any other failure of a particle
+    stops the run."""
     n = y0.shape[0]
     if not resume:
-        for i in prange(n):
-            start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
-                  terms[i], hs[i], st[i])
+        start_all(y0, p_all, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
     open_from = np.zeros(n, dtype=np.int64)
     volumes = np.empty(n)
-    solid_mass = solid_volume = 0.0  # summed in order: a parallel sum would depend on the thread count
+    solid_mass = solid_volume = 0.0
     for i in range(n):
         volumes[i] = math.pi / 6.0 * p_all[i, P_DP] ** 3
         solid_mass += p_all[i, P_RHO_P] * volumes[i]
@@ -381,62 +454,55 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
             skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
             candidates = neighbour_pairs(pos, radii, pipe_radius, length, skin)
             pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
-            missed = missed_contacts(pairs, touching, last_groups)
             while dt > MIN_MACRO_FRACTION * macro_step and most_clusters_in_a_group(n, pairs, touching) > max_group:
                 dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
                 pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
             for i in range(n):
                 while open_from[i] < n_pair_events[i] and not math.isnan(pair_events[i, open_from[i], PE_T_END]):
                     open_from[i] += 1
+            missed = unresolved_contacts(candidates, work, radii, length, pair_events, n_pair_events,
+                                         open_from).shape[0]
         t_next = t + dt if t + dt < t_end else t_end
         pair_first_saved = pair_rows_first(open_from, n_pair_events)
         pair_saved = np.empty((pair_first_saved[n], pair_events.shape[2]))
-        for i in prange(n):
-            save(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
-                 pair_events, n_pair_events)
-            steps_before[i] = counters[i, C_STEPS]
-            alone[i] = 0
+        save_all(saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+                 pair_events, n_pair_events, steps_before, alone)
         order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
         codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
         schedule, lane_first = balanced_lanes(group_costs(first, order, group, pairs, touching, st), lanes)
-        for lane in prange(lane_first.shape[0] - 1):
-            for r in range(lane_first[lane], lane_first[lane + 1]):
-                g = schedule[r]
-                codes[g] = advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms,
-                                         hs, p_all, o, motion, t_out, samples, events, counters, st, pair_events,
-                                         n_pair_events, open_from, material, length, hist, alone)
-        unforeseen = unforeseen_contacts(candidates, group, work, radii, length)
+        advance_lanes(schedule, lane_first, codes, t, t_next, order, first, local_pairs, pair_first, radii, work, k,
+                      terms, hs, p_all, o, motion, t_out, samples, events, counters, st, pair_events, n_pair_events,
+                      open_from, material, length, hist, alone, False)
         redone = 0
-        while unforeseen.shape[0] and np.all(codes == status.OK):  # redo the groups in contact as one
+        held = np.zeros(n, dtype=np.bool_)  # redone with its group held together
+        while all_ok(codes):  # redo the groups of the unresolved contacts as one, held together
+            unresolved, new_pairs = redoable(unresolved_contacts(candidates, work, radii, length, pair_events,
+                                                                 n_pair_events, open_from), pairs, held, n)
+            if unresolved.shape[0] == 0:
+                break
             redo = np.zeros(first.shape[0] - 1, dtype=np.bool_)
-            for q in range(unforeseen.shape[0]):
-                redo[group[unforeseen[q, 0]]] = redo[group[unforeseen[q, 1]]] = True
+            for q in range(unresolved.shape[0]):
+                redo[group[unresolved[q, 0]]] = redo[group[unresolved[q, 1]]] = True
             back = np.zeros(n, dtype=np.bool_)
             for i in range(n):
                 back[i] = redo[group[i]]
-            for i in prange(n):
-                if back[i]:
-                    restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters,
-                            p_all, events, pair_events, n_pair_events, samples)
-                    alone[i] = 0
-            pairs = np.concatenate((pairs, unforeseen))
+            restore_marked(back, saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters,
+                           p_all, events, pair_events, n_pair_events, samples, alone)
+            pairs = np.concatenate((pairs, new_pairs))
             order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
             again = np.unique(group[back])
             codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
-            for r in prange(again.shape[0]):
-                g = again[r]
-                codes[g] = advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, work, k, terms,
-                                         hs, p_all, o, motion, t_out, samples, events, counters, st, pair_events,
-                                         n_pair_events, open_from, material, length, hist, alone)
-            redone += unforeseen.shape[0]
-            unforeseen = unforeseen_contacts(candidates, group, work, radii, length)
+            advance_lanes(again, np.arange(again.shape[0] + 1), codes, t, t_next, order, first, local_pairs,
+                          pair_first, radii, work, k, terms, hs, p_all, o, motion, t_out, samples, events, counters,
+                          st, pair_events, n_pair_events, open_from, material, length, hist, alone, True)
+            held |= back
+            redone += unresolved.shape[0]
         for g in range(codes.shape[0]):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
         if code == status.EVENT_OVERFLOW:  # the whole macro step back, for the caller to make room
-            for i in prange(n):
-                restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all,
-                        events, pair_events, n_pair_events, samples)
+            restore_marked(np.ones(n, dtype=np.bool_), saved, pair_saved, pair_first_saved, open_from, work, k, terms,
+                           hs, st, counters, p_all, events, pair_events, n_pair_events, samples, alone)
             break
         for g in range(codes.shape[0]):
             size = first[g + 1] - first[g]
@@ -449,7 +515,6 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
         diagnostics[D_MACRO_STEPS] += 1
         diagnostics[D_MISSED_CONTACTS] += missed
         diagnostics[D_REDONE_CONTACTS] += redone
-        last_groups[:] = group
         t = t_next
         if n > 1 and (t >= t_end or (t >= t_voidage and (voidage_on or mixture_buoyancy))):
             for i in range(n):
@@ -459,13 +524,12 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 z[i] = y[2]
             if t >= t_end:  # the last step's missed contacts (the others are found by the next step's search)
                 overlapping = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
-                diagnostics[D_MISSED_CONTACTS] += missed_contacts(overlapping, np.ones(overlapping.shape[0],
-                                                                                       dtype=np.bool_), group)
+                diagnostics[D_MISSED_CONTACTS] += unresolved_contacts(overlapping, work, radii, length, pair_events,
+                                                                      n_pair_events, open_from).shape[0]
             elif t >= t_voidage:  # held through the next swarm.macro_step
                 t_voidage = t + macro_step
                 set_voidage(local_voidage(z, volumes, pipe_radius, length, slab), rho_solid, voidage_on,
                             mixture_buoyancy, p_all)
-                for i in prange(n):  # the steppers' first stage with the new values
-                    own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
+                first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist)  # with the new values
     clock[0], clock[1] = t, t_voidage
     return code, t

@@ -108,7 +108,6 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     material = pair_material(pt.youngs_modulus, pt.poisson_ratio, ct.restitution, ct.tangential_restitution, ct.friction,
                              ct.normal_force == "clipped")
     clock = np.array([0.0, macro])  # the time reached, the next update of the local voidage
-    last_groups = np.arange(n)
     resume = False
     w0 = time.perf_counter()
     while True:
@@ -116,7 +115,7 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
             y0, case.duration, macro, case.swarm.skin, case.swarm.max_group, diameters / 2, p_all, o, motion, t_out,
             samples, events, counters, work, k, terms, hs, st, pair_events, n_pair, material, case.swarm.length,
             case.riser.diameter / 2, np.zeros((0, 5)), slab, voidage_on, mixture, numba.get_num_threads(), diagnostics,
-            clock, last_groups, resume)
+            clock, resume)
         if code != EVENT_OVERFLOW:
             break
         # a macro step filled a particle's contact records: it was put back, the records get room
