@@ -444,8 +444,9 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
                 ev[PE_MAX_OVERLAP] = max(ev[PE_MAX_OVERLAP], pair_in[q])
         h = h_next
         accepted += 1
-        if not together and accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, yy, k[0], members, pairs, pair_rec, wall_open,
-                                                                 wall_in, radii, p_all, o, motion, length, released):
+        if not together and accepted % RELEASE_EVERY == 0 and releasable_members(
+                t, t1, yy, k[0], members, pairs, pair_rec, wall_open, wall_in, radii, p_all, o, motion, length,
+                released):
             break
     # hand the members back to their own steppers
     for q in range(n_p):  # the open pair contacts keep their springs (for the first particle)

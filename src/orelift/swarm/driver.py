@@ -3,9 +3,10 @@ particles that cannot reach another are advanced by their own adaptive stepper
 (``orelift.core.integrator.advance``: the single-particle core, wall contacts included), and
 each group that may touch (a cluster of the neighbour pairs found with a skin that covers the
 macro step's relative motion) is integrated together (``orelift.swarm.cluster``), in parallel
-over groups; groups found in contact with each other at the macro step's end are redone as one
-from its start (``orelift.swarm.rollback``). A lone particle is never interrupted: one particle
-runs exactly as ``orelift.simulate``.
+over groups; the groups of a contact found at the macro step's end that no group resolved are
+redone as one from its start (``orelift.swarm.rollback``). A lone particle is never interrupted:
+one particle runs exactly as ``orelift.simulate``. The macro-step loop is serial; its parallel
+phases are kernels of their own.
 """
 
 import math
@@ -338,9 +339,9 @@ def redoable(unresolved, pairs, held, n):
 
 # The parallel phases of a macro step, each a kernel of its own with one explicit parallel loop
 # over particles or groups: the driver around them is serial code. (In a parallel function numba
-# turns every array expression into a parallel loop too, and its array analysis got one of them
-# wrong: the redo's ``np.all(codes == OK)``, on an array that the loop body had made anew,
-# shorter, read past the array's end, so that a redo was now and then skipped.)
+# turns every array expression into a parallel loop too, and got one of them wrong: the redo
+# loop's condition ``np.all(codes == OK)``, on an array the loop body makes anew and shorter,
+# now and then came out false, and a redo was skipped; docs/model.md §7.1.)
 
 
 @kernel(parallel=True)

@@ -273,7 +273,7 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
     warnings = []
     if diagnostics[D_MISSED_CONTACTS]:
         warnings.append(f"{int(diagnostics[D_MISSED_CONTACTS])} pair overlaps were found at a macro step's start "
-                        "between particles that were not neighbours at the last one's (their onset was not resolved): "
+                        "without a contact record (their onset was not resolved; each was resolved from there on): "
                         "lower swarm.macro_step")
     return SwarmResult(case=case, status=name, t_final=t_final, dataset=ds, wall_contacts=walls, pair_contacts=pairs,
                        metrics=metrics, per_particle=per_particle, profile=profile, timing=timing, warnings=warnings)
