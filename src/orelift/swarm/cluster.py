@@ -162,8 +162,15 @@ def _pair_speed(ya, yb):
 
 
 @kernel
-def _open_pair(ev, t, ya, yb, ia, ib, ra, rb, ma, mb, material, length, motion):
-    """Start the pair record ``ev`` at time t from the two states."""
+def _open_pair(pair_events, n_pair_events, t, ya, yb, ia, ib, ra, rb, ma, mb, material, length, motion):
+    """Start the contact record of particles ia < ib at time t from the two states, in the next
+    row of ``pair_events[ia]``. Returns (its row, the pair's Hertz time); row -1 where the
+    records are full."""
+    r = n_pair_events[ia]
+    if r >= pair_events.shape[1]:
+        return -1, 0.0
+    n_pair_events[ia] = r + 1
+    ev = pair_events[ia, r]
     _, nx, ny, nz, vn, vt = pair_geometry(ya, yb, ra, rb, length)
     ev[:] = np.nan
     ev[PE_T_START] = t
@@ -176,7 +183,7 @@ def _open_pair(ev, t, ya, yb, ia, ib, ra, rb, ma, mb, material, length, motion):
     ev[PE_Z] = ya[2] - ra * nz  # the contact point, on a's surface towards b
     xc, yc, _, _, _, _ = axis(t, ev[PE_Z], motion)
     ev[PE_R] = math.hypot(ya[0] - ra * nx - xc, ya[1] - ra * ny - yc)
-    return ev[PE_T_HERTZ]
+    return r, ev[PE_T_HERTZ]
 
 
 @kernel
@@ -249,14 +256,12 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
         if pair_rec[q] < 0 and pair_in[q] > 0.0:
             a, b = pairs[q, 0], pairs[q, 1]
             ia, ib = members[a], members[b]
-            r = n_pair_events[ia]
-            if r >= pair_events.shape[1]:
+            pair_rec[q] = _open_pair(pair_events, n_pair_events, t0, yy[a * N_STATE:(a + 1) * N_STATE],
+                                     yy[b * N_STATE:(b + 1) * N_STATE], ia, ib, radii[ia], radii[ib], masses[a],
+                                     masses[b], material, length, motion)[0]
+            if pair_rec[q] < 0:
                 code = status.EVENT_OVERFLOW
                 break
-            _open_pair(pair_events[ia, r], t0, yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
-                       ia, ib, radii[ia], radii[ib], masses[a], masses[b], material, length, motion)
-            n_pair_events[ia] = r + 1
-            pair_rec[q] = r
     rtol, atol = p_all[members[0], P_RTOL], p_all[members[0], P_ATOL]
     n_steps_contact = p_all[members[0], P_CONTACT_STEPS]
     h_free = p_all[members[0], P_H_FREE]
@@ -385,13 +390,11 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
             ia, ib = members[a], members[b]
             ya, yb = ynew[a * N_STATE:(a + 1) * N_STATE], ynew[b * N_STATE:(b + 1) * N_STATE]
             if pair_rec[q] < 0:
-                r = n_pair_events[ia]
-                if r >= pair_events.shape[1]:
+                r, t_c = _open_pair(pair_events, n_pair_events, t_new, ya, yb, ia, ib, radii[ia], radii[ib],
+                                    masses[a], masses[b], material, length, motion)
+                if r < 0:
                     code = status.EVENT_OVERFLOW
                     break
-                t_c = _open_pair(pair_events[ia, r], t_new, ya, yb, ia, ib, radii[ia], radii[ib], masses[a],
-                                 masses[b], material, length, motion)
-                n_pair_events[ia] = r + 1
                 pair_rec[q] = r
                 h_next = t_c / n_steps_contact
             else:
