@@ -19,11 +19,12 @@ D_P, RHO_P = 0.015, 2000.0
 METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
 
 
-def test_one_particle_is_the_single_particle_run():
+@pytest.mark.parametrize("history", [False, True])
+def test_one_particle_is_the_single_particle_run(history):
     """Trajectory and metrics of a swarm of one equal simulate()'s (to 1e-9; in fact bit for bit:
-    a lone particle is never interrupted)."""
+    a lone particle is never interrupted), with the history force too."""
     case = load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 10, "run.samples_per_period": 40,
-                            "release.x": 0.01})
+                            "release.x": 0.01, "forces.history": history})
     swarm = simulate_swarm(case)
     single = simulate(case)
     assert swarm.ok and single.ok and swarm.dataset.sizes["particle"] == 1
@@ -36,6 +37,27 @@ def test_one_particle_is_the_single_particle_run():
         assert swarm.per_particle[k][0] == pytest.approx(single.metrics[k], rel=1e-9, abs=1e-12)
     assert swarm.metrics["wall_collisions_per_particle_per_period"] == single.metrics["collisions_per_period"]
 
+
+
+def test_members_of_a_group_keep_their_own_history_force():
+    """Two spheres released side by side 0.5 mm apart, sliding past each other without touching:
+    integrated as one group at first, each still follows its own single-particle run with the
+    history force (its modes committed on the group's steps), to 5e-7 m over a period."""
+    common = {"riser.motion.amplitude": 0.0, "riser.motion.frequency": 2.0, "run.periods": 1,
+              "forces.history": True, "run.samples_per_period": 200}
+    case = load_case(None, {**common, "swarm.count": 2, "swarm.length": 0.5, "swarm.voidage_drag": "none",
+                            "swarm.buoyancy": "fluid", "swarm.samples_per_period": 200})
+    x, vz = (-0.00775, 0.00775), (0.15, -0.15)
+    res = simulate_swarm(case, [[x[0], 0.0, 0.2], [x[1], 0.0, 0.2]], [[0.0, 0.0, vz[0]], [0.0, 0.0, vz[1]]])
+    assert res.ok and res.timing["particle_steps_in_groups"] > 0 and len(res.pair_contacts) == 0
+    t = res.dataset["time"].to_numpy()
+    for i in range(2):
+        single = simulate(load_case(None, {**common, "release.x": x[i], "release.z": 0.2, "release.vz": vz[i]}))
+        ts = single.dataset["time"].to_numpy()
+        assert single.ok and np.allclose(ts, t, rtol=0, atol=1e-12)
+        ref = single.dataset["particle_position"].to_numpy()
+        got = np.column_stack([res.dataset[v].to_numpy()[i] for v in ("x", "y", "z")])
+        assert np.abs(got - ref).max() <= 5e-7
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
@@ -203,7 +225,7 @@ def test_zarr_store_round_trip(tmp_path):
 
 @pytest.mark.parametrize("overrides, words", [
     ({"swarm.count": 3, "swarm.concentration": 0.1}, "give one of them"),
-    ({"swarm.count": 3, "forces.history": True}, "forces.history"),
+    ({"swarm.count": 3, "forces.rotation": True}, "forces.rotation"),
     ({"swarm.count": 3, "swarm.length": 0.03}, "3 d_max"),
     ({"swarm.count": 3, "swarm.size.distribution": "uniform", "swarm.size.low": 0.01, "swarm.size.high": 0.2},
      "does not fit the pipe"),

@@ -20,13 +20,13 @@ from orelift.core.integrator import (
     advance, close_record, illinois_point, illinois_update, open_record,
 )
 from orelift.core.params import (
-    N_STATE, N_TERMS, O_ADDED_MASS, O_CLIPPED, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE, P_RHO_F, P_RHO_P,
-    P_RTOL, T_CONTACT,
+    N_STATE, N_TERMS, O_ADDED_MASS, O_CLIPPED, O_HISTORY, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE,
+    P_MA_UNIT, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_RTOL, T_CONTACT,
 )
-from orelift.core.rhs import force_terms, overlap
+from orelift.core.rhs import force_terms, overlap, slip_and_rate
 from orelift.core.geometry import axis, wall
 from orelift.physics.contact import hertz_contact_time
-from orelift.physics.history import N_HS
+from orelift.physics.history import commit
 from orelift.swarm.neighbours import image_dz
 from orelift.swarm.pair import PM_CN, PM_CT, PM_E_EQ, PM_MU, pair_contact, pair_stiffness
 
@@ -72,8 +72,9 @@ def _rhs(t, yy, dy, members, pairs, radii, p_all, o, motion, terms, wall_open, p
     third law) and the rates of their tangential springs."""
     n_m = members.shape[0]
     for m in range(n_m):
-        force_terms(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[members[m]], o, motion, wall_open[m] != 0, terms[m],
-                    dy[m * N_STATE:(m + 1) * N_STATE], hist, hs[m], fresh)
+        i = members[m]
+        force_terms(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion, wall_open[m] != 0, terms[m],
+                    dy[m * N_STATE:(m + 1) * N_STATE], hist[i], hs[i], fresh)
     base = n_m * N_STATE
     for q in range(pairs.shape[0]):
         for c in range(3):
@@ -187,7 +188,7 @@ def _open_pair(pair_events, n_pair_events, t, ya, yb, ia, ib, ra, rb, ma, mb, ma
 
 
 @kernel
-def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, samples, events, counters, st,
+def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, samples, events, counters, st,
              pair_events, n_pair_events, open_from, material, length, hist, released, together):
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
     t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
@@ -208,7 +209,7 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
     o, motion, t_out, samples = borrowed(o), borrowed(motion), borrowed(t_out), borrowed(samples)
     events, counters, st, work = borrowed(events), borrowed(counters), borrowed(st), borrowed(work)
     pair_events, n_pair_events, open_from = borrowed(pair_events), borrowed(n_pair_events), borrowed(open_from)
-    material, hist = borrowed(material), borrowed(hist)
+    material, hist, hs = borrowed(material), borrowed(hist), borrowed(hs)
     n_m = members.shape[0]
     n_p = pairs.shape[0]
     n = n_m * N_STATE + 3 * n_p
@@ -222,7 +223,6 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
     k = np.zeros((7, n))
     masses = np.empty(n_m)
     terms = np.zeros((n_m, N_TERMS, 3))
-    hs = np.zeros((n_m, N_HS))
     wall_open = np.zeros(n_m, dtype=np.int64)  # member's wall record open
     wall_in = np.empty(n_m)  # member's wall overlap at t
     wall_end = np.empty(n_m)  # and at the end of the step just taken
@@ -271,6 +271,7 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
     for m in range(n_m):
         force0[m] = terms[m, T_CONTACT]
     hold_option = o[O_HOLD_FLUID] == 1
+    history = o[O_HISTORY] != 0
     i_out = int(st[members[0], ST_I_OUT])
     accepted = 0
     released[:] = False
@@ -419,6 +420,10 @@ def _segment(t0, t1, members, pairs, radii, work, p_all, o, motion, t_out, sampl
             i = members[m]
             counters[i, C_RHS] += 1
             counters[i, C_STEPS] += 1
+            if history:  # committed on accepted steps only, as in the single-particle core
+                w_new, g_new = slip_and_rate(t, yy[m * N_STATE:(m + 1) * N_STATE], k[0, m * N_STATE:(m + 1) * N_STATE],
+                                             p_all[i], o, motion)
+                commit(hist[i], hs[i], t, w_new, g_new, p_all[i, P_RE_PER_SLIP], p_all[i, P_MA_UNIT])
             if theta_cut == 1.0:  # the step's end, as found for its crossings
                 wall_in[m] = wall_end[m]
                 speed_at_t[m] = speed_end[m] if wall_open[m] == 0 else -1.0
@@ -530,7 +535,7 @@ def releasable_members(t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_
 def own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist):
     """Ready particle i's own stepper at t after a group handed it back: the first stage (its
     derivative with the wall contact it is in) and the contact force at t."""
-    force_terms(t, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i], k[i, 0], hist, hs[i])
+    force_terms(t, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i], k[i, 0], hist[i], hs[i])
     for c in range(3):
         work[i, 5, c] = terms[i, T_CONTACT, c]
     st[i, ST_FLUID_AT_T] = 1.0
@@ -551,8 +556,8 @@ def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o,
     t = t0
     code = status.OK
     while True:
-        code, t = _segment(t, t1, members, pairs, radii, work, p_all, o, motion, t_out, samples, events, counters, st,
-                           pair_events, n_pair_events, open_from, material, length, hist, released, together)
+        code, t = _segment(t, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, samples, events, counters,
+                           st, pair_events, n_pair_events, open_from, material, length, hist, released, together)
         if code != status.OK or t >= t1:
             break
         n_left = members.shape[0] - released.sum()
@@ -563,7 +568,7 @@ def advance_cluster(t0, t1, members, pairs, radii, work, k, terms, hs, p_all, o,
                 i = members[m]
                 own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
                 before = counters[i, C_STEPS]
-                advance(t1, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i],
+                advance(t1, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist[i], work[i], k[i],
                         terms[i], hs[i], st[i])
                 alone[i] += counters[i, C_STEPS] - before
                 if st[i, ST_CODE] != status.OK:

@@ -294,8 +294,8 @@ def advance_group(g, t, t_next, order, first, local_pairs, pair_first, radii, wo
     members = order[first[g]:first[g + 1]]
     if members.shape[0] == 1:
         i = members[0]
-        advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i], terms[i],
-                hs[i], st[i])
+        advance(t_next, p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist[i], work[i], k[i],
+                terms[i], hs[i], st[i])
         return int(st[i, ST_CODE])
     code = advance_cluster(t, t_next, members, local_pairs[pair_first[g]:pair_first[g + 1]], radii, work, k, terms, hs,
                            p_all, o, motion, t_out, samples, events, counters, st, pair_events, n_pair_events,
@@ -348,28 +348,28 @@ def redoable(unresolved, pairs, held, n):
 def start_all(y0, p_all, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
     """Every particle's stepper at t = 0 (``orelift.core.integrator.start``)."""
     for i in prange(y0.shape[0]):
-        start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist, work[i], k[i], terms[i],
+        start(y0[i], p_all[i], o, motion, t_out, samples[i], events[i], counters[i], hist[i], work[i], k[i], terms[i],
               hs[i], st[i])
 
 
 @kernel(parallel=True)
-def save_all(saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+def save_all(saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, hist, st, counters, p_all, events,
              pair_events, n_pair_events, steps_before, alone):
     """Every particle's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``)."""
     for i in prange(saved.shape[0]):
-        save(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+        save(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, hist, st, counters, p_all, events,
              pair_events, n_pair_events)
         steps_before[i] = counters[i, C_STEPS]
         alone[i] = 0
 
 
 @kernel(parallel=True)
-def restore_marked(back, saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all,
+def restore_marked(back, saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, hist, st, counters, p_all,
                    events, pair_events, n_pair_events, samples, alone):
     """The particles marked in ``back`` put back to the macro step's start (``orelift.swarm.rollback.restore``)."""
     for i in prange(back.shape[0]):
         if back[i]:
-            restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all,
+            restore(i, saved[i], pair_saved, pair_first_saved, open_from, work, k, terms, hs, hist, st, counters, p_all,
                     events, pair_events, n_pair_events, samples)
             alone[i] = 0
 
@@ -438,7 +438,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
     d_min = 2.0 * radii.min()
     pos = np.empty((n, 3))
     z = np.empty(n)
-    saved = np.empty((n, snapshot_width(work, terms, hs, st, counters, events)))
+    saved = np.empty((n, snapshot_width(work, terms, hs, hist, st, counters, events)))
     steps_before = np.empty(n, dtype=np.int64)
     alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members released from their group
     t, t_voidage = clock[0], clock[1]  # the local voidage is held for swarm.macro_step
@@ -466,7 +466,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
         t_next = t + dt if t + dt < t_end else t_end
         pair_first_saved = pair_rows_first(open_from, n_pair_events)
         pair_saved = np.empty((pair_first_saved[n], pair_events.shape[2]))
-        save_all(saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters, p_all, events,
+        save_all(saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, hist, st, counters, p_all, events,
                  pair_events, n_pair_events, steps_before, alone)
         order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
         codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
@@ -487,7 +487,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
             back = np.zeros(n, dtype=np.bool_)
             for i in range(n):
                 back[i] = redo[group[i]]
-            restore_marked(back, saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, st, counters,
+            restore_marked(back, saved, pair_saved, pair_first_saved, open_from, work, k, terms, hs, hist, st, counters,
                            p_all, events, pair_events, n_pair_events, samples, alone)
             pairs = np.concatenate((pairs, new_pairs))
             order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
@@ -503,7 +503,7 @@ def run_swarm(y0, t_end, macro_step, skin_fraction, max_group, radii, p_all, o, 
                 code = codes[g]
         if code == status.EVENT_OVERFLOW:  # the whole macro step back, for the caller to make room
             restore_marked(np.ones(n, dtype=np.bool_), saved, pair_saved, pair_first_saved, open_from, work, k, terms,
-                           hs, st, counters, p_all, events, pair_events, n_pair_events, samples, alone)
+                           hs, hist, st, counters, p_all, events, pair_events, n_pair_events, samples, alone)
             break
         for g in range(codes.shape[0]):
             size = first[g + 1] - first[g]

@@ -15,7 +15,7 @@ import numpy as np
 from orelift.config import Case
 from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST
 from orelift.core.params import (
-    GRAVITY, N_SAMPLE, N_STATE, N_TERMS, O_DRAG_LAW, O_VOIDAGE, P_CHI, P_RHO_P, initial_state, pack,
+    GRAVITY, N_SAMPLE, N_STATE, N_TERMS, O_DRAG_LAW, O_VOIDAGE, P_CHI, P_RHO_P, history_table, initial_state, pack,
 )
 from orelift.physics.history import N_HS
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
@@ -96,6 +96,7 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     hs = np.zeros((n, N_HS))
     st = np.zeros((n, N_ST))
     diagnostics = np.zeros(N_DIAGNOSTICS, dtype=np.int64)
+    hist = np.tile(history_table(case), (n, 1, 1))  # each particle's own history modes (none without the force)
     slab = fraction_slab(case, diameters)
     voidage_on = o[O_VOIDAGE] != VOIDAGE_NONE
     mixture = n > 1 and case.swarm.buoyancy == "mixture" and case.forces.gravity
@@ -114,7 +115,7 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
         code, t_final = run_swarm(
             y0, case.duration, macro, case.swarm.skin, case.swarm.max_group, diameters / 2, p_all, o, motion, t_out,
             samples, events, counters, work, k, terms, hs, st, pair_events, n_pair, material, case.swarm.length,
-            case.riser.diameter / 2, np.zeros((0, 5)), slab, voidage_on, mixture, numba.get_num_threads(), diagnostics,
+            case.riser.diameter / 2, hist, slab, voidage_on, mixture, numba.get_num_threads(), diagnostics,
             clock, resume)
         if code != EVENT_OVERFLOW:
             break
