@@ -19,12 +19,12 @@ D_P, RHO_P = 0.015, 2000.0
 METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
 
 
-@pytest.mark.parametrize("history", [False, True])
-def test_one_particle_is_the_single_particle_run(history):
+@pytest.mark.parametrize("forces", [{}, {"forces.history": True}, {"forces.rotation": True}])
+def test_one_particle_is_the_single_particle_run(forces):
     """Trajectory and metrics of a swarm of one equal simulate()'s (to 1e-9; in fact bit for bit:
-    a lone particle is never interrupted), with the history force too."""
+    a lone particle is never interrupted), with the history force or spin too."""
     case = load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 10, "run.samples_per_period": 40,
-                            "release.x": 0.01, "forces.history": history})
+                            "release.x": 0.01, **forces})
     swarm = simulate_swarm(case)
     single = simulate(case)
     assert swarm.ok and single.ok and swarm.dataset.sizes["particle"] == 1
@@ -58,6 +58,38 @@ def test_members_of_a_group_keep_their_own_history_force():
         ref = single.dataset["particle_position"].to_numpy()
         got = np.column_stack([res.dataset[v].to_numpy()[i] for v in ("x", "y", "z")])
         assert np.abs(got - ref).max() <= 5e-7
+
+
+@pytest.mark.parametrize("angle", [15.0, 45.0, 75.0])
+def test_oblique_pair_impacts_with_spin_keep_momentum_and_angular_momentum(angle):
+    """forces.rotation: a frictional oblique impact (no fluid) keeps the momentum and the angular
+    momentum sum(m x × v + I ω) to 1e-12, loses energy, spins both spheres alike, and in gross
+    slip (75°) gives each the spin of the impulse μ J_n at its radius, J_n = (1 + e) M v_n."""
+    case = load_case(None, {**VACUUM, "forces.rotation": True, "forces.spin_lift": False, "fluid.density": 1e-9,
+                            "swarm.count": 2, "riser.motion.amplitude": 0.0, "riser.diameter": 0.5,
+                            "riser.motion.frequency": 40.0, "run.periods": 2, "swarm.length": 0.5,
+                            "contact.friction": 0.3, "contact.restitution": 0.9})
+    a, v = math.radians(angle), 1.0
+    res = simulate_swarm(case, [[0, 0, 0.1], [D_P * math.sin(a), 0, 0.1 + D_P * math.cos(a) + 0.005]],
+                         [[0, 0, v / 2], [0, 0, -v / 2]])
+    assert res.ok and len(res.pair_contacts) == 1
+    ds = res.dataset
+    m = RHO_P * math.pi / 6 * D_P ** 3
+    inertia = 0.1 * m * D_P ** 2
+    x, u, w = (np.stack([ds[c].to_numpy() for c in names], -1) for names in (("x", "y", "z"), ("vx", "vy", "vz"),
+                                                                              ("wx", "wy", "wz")))
+    momentum = (m * u).sum(0)
+    angular = (m * np.cross(x, u) + inertia * w).sum(0)
+    scale = np.abs(m * np.cross(x, u)).sum(0).max()
+    assert np.abs(momentum - momentum[0]).max() <= 1e-12 * m * v
+    assert np.abs(angular - angular[0]).max() <= 1e-12 * scale
+    energy = 0.5 * m * (u ** 2).sum(-1).sum(0) + 0.5 * inertia * (w ** 2).sum(-1).sum(0)
+    assert energy[-1] < energy[0]
+    spins = np.linalg.norm(w[:, -1], axis=1)
+    assert spins[0] > 0 and spins[0] == pytest.approx(spins[1], rel=1e-9)
+    if angle == 75.0:
+        impulse = 0.3 * (m / 2) * (1 + 0.9) * v * math.cos(a)
+        assert spins[0] == pytest.approx(0.5 * D_P * impulse / inertia, rel=0.01)
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
@@ -225,7 +257,7 @@ def test_zarr_store_round_trip(tmp_path):
 
 @pytest.mark.parametrize("overrides, words", [
     ({"swarm.count": 3, "swarm.concentration": 0.1}, "give one of them"),
-    ({"swarm.count": 3, "forces.rotation": True}, "forces.rotation"),
+    ({"swarm.count": 3, "solver.mode": "paper"}, "solver.mode"),
     ({"swarm.count": 3, "swarm.length": 0.03}, "3 d_max"),
     ({"swarm.count": 3, "swarm.size.distribution": "uniform", "swarm.size.low": 0.01, "swarm.size.high": 0.2},
      "does not fit the pipe"),

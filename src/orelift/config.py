@@ -447,9 +447,9 @@ class Case(_Section):
         return sw.concentration is not None or (sw.count or 1) > 1
 
     def _swarm_rules(self) -> None:
-        """What a swarm needs: a riser, the adaptive contact stepping, no spin (not yet in the
-        swarm's cluster integration), one of count and concentration, a section long
-        enough for the neighbour search's nearest image, and property ranges that fit the pipe."""
+        """What a swarm needs: a riser, the adaptive contact stepping, one of count and
+        concentration, a section long enough for the neighbour search's nearest image, and
+        property ranges that fit the pipe."""
         sw = self.swarm
         if sw.count is not None and sw.concentration is not None:
             raise ValueError(f"swarm.count = {sw.count} and swarm.concentration = {sw.concentration:g}: give one of them")
@@ -458,7 +458,6 @@ class Case(_Section):
         for key, bad, why in (
             ("domain", self.domain != "riser", "a swarm moves in the riser"),
             ("solver.mode", self.solver.mode != "adaptive", "a swarm's contacts are stepped adaptively"),
-            ("forces.rotation", self.forces.rotation, "spin is not in the swarm's cluster integration"),
         ):
             if bad:
                 raise ValueError(f"{key} = {_value(self, key)!r} cannot be used with a swarm ({why})")

@@ -21,12 +21,13 @@ from orelift.core.integrator import (
 )
 from orelift.core.params import (
     N_STATE, N_TERMS, O_ADDED_MASS, O_CLIPPED, O_HISTORY, O_HOLD_FLUID, P_ATOL, P_CONTACT_STEPS, P_DP, P_H_FREE,
-    P_MA_UNIT, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_RTOL, T_CONTACT,
+    P_MA_UNIT, P_RE_PER_SLIP, P_RHO_F, P_RHO_P, P_RTOL, S_SPIN, T_CONTACT,
 )
 from orelift.core.rhs import force_terms, overlap, slip_and_rate
 from orelift.core.geometry import axis, wall
 from orelift.physics.contact import hertz_contact_time
 from orelift.physics.history import commit
+from orelift.physics.rotation import SPHERE_INERTIA
 from orelift.swarm.neighbours import image_dz
 from orelift.swarm.pair import PM_CN, PM_CT, PM_E_EQ, PM_MU, pair_contact, pair_stiffness
 
@@ -50,6 +51,12 @@ def accelerated_mass(p, o):
 
 
 @kernel
+def solid_mass(p):
+    """The sphere's own mass rho_p V (its rotation carries no added mass)."""
+    return p[P_RHO_P] * math.pi / 6.0 * p[P_DP] ** 3
+
+
+@kernel
 def pair_geometry(ya, yb, ra, rb, length):
     """(gap, n_x, n_y, n_z, closing normal speed, tangential speed) of a pair, n from b towards a,
     z to the nearest image; the closing speed > 0 when the surfaces approach."""
@@ -69,43 +76,55 @@ def _rhs(t, yy, dy, members, pairs, radii, p_all, o, motion, terms, wall_open, p
     """Derivative of the cluster's stacked state: each member's equation of motion with its wall
     contact while that is open (``orelift.core.rhs.force_terms``; with ``fresh`` False the fluid
     forces held from the last fresh call), plus the forces of the open pair contacts (Newton's
-    third law) and the rates of their tangential springs."""
+    third law) and the rates of their tangential springs; with spin (a member's state 12 wide) also
+    the torques of the pair contacts."""
     n_m = members.shape[0]
+    ns = (yy.shape[0] - 3 * pairs.shape[0]) // n_m
     for m in range(n_m):
         i = members[m]
-        force_terms(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion, wall_open[m] != 0, terms[m],
-                    dy[m * N_STATE:(m + 1) * N_STATE], hist[i], hs[i], fresh)
-    base = n_m * N_STATE
+        force_terms(t, yy[m * ns:(m + 1) * ns], p_all[i], o, motion, wall_open[m] != 0, terms[m],
+                    dy[m * ns:(m + 1) * ns], hist[i], hs[i], fresh)
+    base = n_m * ns
     for q in range(pairs.shape[0]):
         for c in range(3):
             dy[base + 3 * q + c] = 0.0
         if pair_rec[q] < 0:
             continue
         a, b = pairs[q, 0], pairs[q, 1]
-        ya = yy[a * N_STATE:(a + 1) * N_STATE]
-        yb = yy[b * N_STATE:(b + 1) * N_STATE]
+        ya = yy[a * ns:(a + 1) * ns]
+        yb = yy[b * ns:(b + 1) * ns]
         ra, rb = radii[members[a]], radii[members[b]]
         xb = (yb[0], yb[1], ya[2] - image_dz(ya[2] - yb[2], length))  # b's nearest image in z
         kn, kt0, meq, _ = pair_stiffness(ra, rb, masses[a], masses[b], material)
-        zero = (0.0, 0.0, 0.0)
-        out = pair_contact(ya[0:3], ya[3:6], zero, ra, xb, yb[3:6], zero, rb, yy[base + 3 * q:base + 3 * q + 3],
+        wa = wb = (0.0, 0.0, 0.0)
+        if ns > N_STATE:
+            wa, wb = (ya[9], ya[10], ya[11]), (yb[9], yb[10], yb[11])
+        out = pair_contact(ya[0:3], ya[3:6], wa, ra, xb, yb[3:6], wb, rb, yy[base + 3 * q:base + 3 * q + 3],
                            kn, kt0, material[PM_CN], material[PM_CT], meq, material[PM_MU], clipped)
         for c in range(3):
-            dy[a * N_STATE + 3 + c] += out[c] / masses[a]
-            dy[b * N_STATE + 3 + c] -= out[c] / masses[b]
+            dy[a * ns + 3 + c] += out[c] / masses[a]
+            dy[b * ns + 3 + c] -= out[c] / masses[b]
             dy[base + 3 * q + c] = out[9 + c]
+        if ns > N_STATE:  # the torques on the two spheres (moments of inertia of the solid spheres)
+            inv_a = 1.0 / (SPHERE_INERTIA * solid_mass(p_all[members[a]]) * (2.0 * ra) ** 2)
+            inv_b = 1.0 / (SPHERE_INERTIA * solid_mass(p_all[members[b]]) * (2.0 * rb) ** 2)
+            for c in range(3):
+                dy[a * ns + 9 + c] += out[3 + c] * inv_a
+                dy[b * ns + 9 + c] += out[6 + c] * inv_b
 
 
 @kernel
 def _dense_member(yy, k, h, theta, m, out):
-    """The dense output of member m's state (``orelift.core.dopri.dense`` on its slice)."""
-    lo = m * N_STATE
-    for c in range(N_STATE):
+    """The dense output of member m's state (``orelift.core.dopri.dense`` on its slice; a member's
+    state has ``out``'s width)."""
+    ns = out.shape[0]
+    lo = m * ns
+    for c in range(ns):
         out[c] = yy[lo + c]
     for s in range(7):
         b = theta * (P[s, 0] + theta * (P[s, 1] + theta * (P[s, 2] + theta * P[s, 3])))
         if b != 0.0:
-            for c in range(N_STATE):
+            for c in range(ns):
                 out[c] += h * b * k[s, lo + c]
 
 
@@ -212,14 +231,15 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
     material, hist, hs = borrowed(material), borrowed(hist), borrowed(hs)
     n_m = members.shape[0]
     n_p = pairs.shape[0]
-    n = n_m * N_STATE + 3 * n_p
+    ns = work.shape[2]  # a member's state: N_STATE, or N_STATE_SPIN with spin
+    n = n_m * ns + 3 * n_p
     clipped = o[O_CLIPPED]
     yy = np.empty(n)
     ynew = np.empty(n)
     ystage = np.empty(n)
     buf = np.empty(n)
-    buf_a = np.empty(N_STATE)
-    buf_b = np.empty(N_STATE)
+    buf_a = np.empty(ns)
+    buf_b = np.empty(ns)
     k = np.zeros((7, n))
     masses = np.empty(n_m)
     terms = np.zeros((n_m, N_TERMS, 3))
@@ -235,17 +255,17 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
     h = 1e300
     for m in range(n_m):
         i = members[m]
-        yy[m * N_STATE:(m + 1) * N_STATE] = work[i, 0, :N_STATE]
+        yy[m * ns:(m + 1) * ns] = work[i, 0, :ns]
         masses[m] = accelerated_mass(p_all[i], o)
         wall_open[m] = st[i, ST_TOUCHING] != 0.0
-        wall_in[m] = overlap(t0, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+        wall_in[m] = overlap(t0, yy[m * ns:(m + 1) * ns], p_all[i], o, motion)
         h = min(h, st[i, ST_H])
-    base = n_m * N_STATE
+    base = n_m * ns
     for q in range(n_p):  # a contact that goes on from the last macro step keeps its record and spring
         a, b = pairs[q, 0], pairs[q, 1]
         first, second = members[a], members[b]
         yy[base + 3 * q:base + 3 * q + 3] = 0.0
-        pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+        pair_in[q] = -pair_geometry(yy[a * ns:(a + 1) * ns], yy[b * ns:(b + 1) * ns],
                                     radii[first], radii[second], length)[0]
         pair_rec[q] = open_pair_record(first, second, pair_events, n_pair_events, open_from)
         if pair_rec[q] >= 0:
@@ -256,8 +276,8 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
         if pair_rec[q] < 0 and pair_in[q] > 0.0:
             a, b = pairs[q, 0], pairs[q, 1]
             ia, ib = members[a], members[b]
-            pair_rec[q] = _open_pair(pair_events, n_pair_events, t0, yy[a * N_STATE:(a + 1) * N_STATE],
-                                     yy[b * N_STATE:(b + 1) * N_STATE], ia, ib, radii[ia], radii[ib], masses[a],
+            pair_rec[q] = _open_pair(pair_events, n_pair_events, t0, yy[a * ns:(a + 1) * ns],
+                                     yy[b * ns:(b + 1) * ns], ia, ib, radii[ia], radii[ib], masses[a],
                                      masses[b], material, length, motion)[0]
             if pair_rec[q] < 0:
                 code = status.EVENT_OVERFLOW
@@ -304,15 +324,17 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
         for c in range(n):
             ynew[c] = ystage[c]
         err = 0.0
-        for m in range(n_m):  # the members' norms over position and velocity
+        for m in range(n_m):  # the members' norms over position, velocity and spin
             acc = 0.0
-            for c in range(m * N_STATE, m * N_STATE + 6):
+            for c in range(m * ns, (m + 1) * ns):
+                if 6 <= c - m * ns < 9:
+                    continue  # not the tangential spring (``orelift.core.integrator._motion_error_norm``)
                 e = 0.0
                 for s in range(7):
                     e += h * E[s] * k[s, c]
                 sc = atol + rtol * max(abs(yy[c]), abs(ynew[c]))
                 acc += (e / sc) ** 2
-            err = max(err, math.sqrt(acc / 6.0))
+            err = max(err, math.sqrt(acc / (ns - 3)))
         for m in range(n_m):
             counters[members[m], C_RHS] += 6
         if not math.isfinite(err) or err > 1.0:
@@ -329,7 +351,7 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
         kind_cut = idx_cut = -1
         for m in range(n_m):
             i = members[m]
-            y1m = ynew[m * N_STATE:(m + 1) * N_STATE]
+            y1m = ynew[m * ns:(m + 1) * ns]
             g1 = overlap(t + h, y1m, p_all[i], o, motion)
             wall_end[m] = g1
             closed = wall_open[m] == 0
@@ -337,7 +359,7 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
             interior = False
             if closed:
                 if speed_at_t[m] < 0.0:
-                    speed_at_t[m] = _wall_speed(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+                    speed_at_t[m] = _wall_speed(t, yy[m * ns:(m + 1) * ns], p_all[i], o, motion)
                 speed_end[m] = _wall_speed(t + h, y1m, p_all[i], o, motion)
                 interior = max(wall_in[m], g1) > -2.0 * h * max(speed_at_t[m], speed_end[m])
             th = _crossing(0, m, closed, interior, wall_in[m], g1, t, h, yy, k, members, pairs, radii, p_all, o,
@@ -346,12 +368,12 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
                 theta_cut, kind_cut, idx_cut = th, 0, m
         for q in range(n_p):
             a, b = pairs[q, 0], pairs[q, 1]
-            ya1, yb1 = ynew[a * N_STATE:(a + 1) * N_STATE], ynew[b * N_STATE:(b + 1) * N_STATE]
+            ya1, yb1 = ynew[a * ns:(a + 1) * ns], ynew[b * ns:(b + 1) * ns]
             g1 = -pair_geometry(ya1, yb1, radii[members[a]], radii[members[b]], length)[0]
             pair_end[q] = g1
             closed = pair_rec[q] < 0
             interior = closed and max(pair_in[q], g1) > -2.0 * h * max(
-                _pair_speed(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE]), _pair_speed(ya1, yb1))
+                _pair_speed(yy[a * ns:(a + 1) * ns], yy[b * ns:(b + 1) * ns]), _pair_speed(ya1, yb1))
             th = _crossing(1, q, closed, interior, pair_in[q], g1, t, h, yy, k, members, pairs, radii, p_all, o,
                            motion, length, buf_a, buf_b)
             if 0.0 <= th < theta_cut:
@@ -362,7 +384,9 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
             for m in range(n_m):
                 row = samples[members[m], i_out]
                 row[:] = 0.0
-                row[:N_STATE] = buf[m * N_STATE:(m + 1) * N_STATE]
+                row[:N_STATE] = buf[m * ns:m * ns + N_STATE]
+                if ns > N_STATE:
+                    row[S_SPIN:S_SPIN + 3] = buf[m * ns + N_STATE:(m + 1) * ns]
             i_out += 1
         if theta_cut < 1.0:
             dense(yy, k, h, theta_cut, ynew)
@@ -372,7 +396,7 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
         if kind_cut == 0:
             m = idx_cut
             i = members[m]
-            ym = ynew[m * N_STATE:(m + 1) * N_STATE]
+            ym = ynew[m * ns:(m + 1) * ns]
             if wall_open[m] == 0:
                 n_ev = int(st[i, ST_N_EV])
                 if n_ev >= events.shape[1]:
@@ -389,7 +413,7 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
             q = idx_cut
             a, b = pairs[q, 0], pairs[q, 1]
             ia, ib = members[a], members[b]
-            ya, yb = ynew[a * N_STATE:(a + 1) * N_STATE], ynew[b * N_STATE:(b + 1) * N_STATE]
+            ya, yb = ynew[a * ns:(a + 1) * ns], ynew[b * ns:(b + 1) * ns]
             if pair_rec[q] < 0:
                 r, t_c = _open_pair(pair_events, n_pair_events, t_new, ya, yb, ia, ib, radii[ia], radii[ib],
                                     masses[a], masses[b], material, length, motion)
@@ -421,14 +445,14 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
             counters[i, C_RHS] += 1
             counters[i, C_STEPS] += 1
             if history:  # committed on accepted steps only, as in the single-particle core
-                w_new, g_new = slip_and_rate(t, yy[m * N_STATE:(m + 1) * N_STATE], k[0, m * N_STATE:(m + 1) * N_STATE],
+                w_new, g_new = slip_and_rate(t, yy[m * ns:(m + 1) * ns], k[0, m * ns:(m + 1) * ns],
                                              p_all[i], o, motion)
                 commit(hist[i], hs[i], t, w_new, g_new, p_all[i, P_RE_PER_SLIP], p_all[i, P_MA_UNIT])
             if theta_cut == 1.0:  # the step's end, as found for its crossings
                 wall_in[m] = wall_end[m]
                 speed_at_t[m] = speed_end[m] if wall_open[m] == 0 else -1.0
             else:
-                wall_in[m] = overlap(t, yy[m * N_STATE:(m + 1) * N_STATE], p_all[i], o, motion)
+                wall_in[m] = overlap(t, yy[m * ns:(m + 1) * ns], p_all[i], o, motion)
                 speed_at_t[m] = -1.0
             if wall_open[m]:
                 counters[i, C_CONTACT_STEPS] += 1
@@ -444,7 +468,7 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
             if theta_cut == 1.0:
                 pair_in[q] = pair_end[q]
             else:
-                pair_in[q] = -pair_geometry(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE],
+                pair_in[q] = -pair_geometry(yy[a * ns:(a + 1) * ns], yy[b * ns:(b + 1) * ns],
                                             radii[members[a]], radii[members[b]], length)[0]
             if pair_rec[q] >= 0:
                 ev = pair_events[members[a], pair_rec[q]]
@@ -463,7 +487,7 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
                 pair_events[members[pairs[q, 0]], pair_rec[q], PE_SPRING + c] = yy[base + 3 * q + c]
     for m in range(n_m):
         i = members[m]
-        work[i, 0, :N_STATE] = yy[m * N_STATE:(m + 1) * N_STATE]
+        work[i, 0, :ns] = yy[m * ns:(m + 1) * ns]
         row = st[i]
         row[ST_T] = t
         row[ST_H] = h
@@ -497,11 +521,12 @@ def releasable_members(t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_
     plus twice the speed of a partner that may rebound off the wall or is in a pair contact).
     Returns whether any is. ``dy`` is the group's derivative at t."""
     n_m = members.shape[0]
+    ns = (yy.shape[0] - 3 * pairs.shape[0]) // n_m
     dt = t1 - t
     rebound = np.zeros(n_m)
     busy = np.zeros(n_m, dtype=np.bool_)  # in a contact: its acceleration is the contact's
     for m in range(n_m):
-        ym = yy[m * N_STATE:(m + 1) * N_STATE]
+        ym = yy[m * ns:(m + 1) * ns]
         speed = _wall_speed(t, ym, p_all[members[m]], o, motion)
         busy[m] = wall_open[m] != 0
         if busy[m] or wall_in[m] > -dt * speed:
@@ -509,7 +534,7 @@ def releasable_members(t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_
     for q in range(pairs.shape[0]):
         if pair_rec[q] >= 0:
             a, b = pairs[q, 0], pairs[q, 1]
-            speed = _pair_speed(yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE])
+            speed = _pair_speed(yy[a * ns:(a + 1) * ns], yy[b * ns:(b + 1) * ns])
             busy[a] = busy[b] = True
             rebound[a] = max(rebound[a], 2.0 * speed)
             rebound[b] = max(rebound[b], 2.0 * speed)
@@ -519,11 +544,11 @@ def releasable_members(t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_
         a, b = pairs[q, 0], pairs[q, 1]
         if not (released[a] or released[b]):
             continue
-        ya, yb = yy[a * N_STATE:(a + 1) * N_STATE], yy[b * N_STATE:(b + 1) * N_STATE]
+        ya, yb = yy[a * ns:(a + 1) * ns], yy[b * ns:(b + 1) * ns]
         gap = pair_geometry(ya, yb, radii[members[a]], radii[members[b]], length)[0]
         da = 0.0
         if not (busy[a] or busy[b]):
-            lo_a, lo_b = a * N_STATE + 3, b * N_STATE + 3
+            lo_a, lo_b = a * ns + 3, b * ns + 3
             da = math.sqrt((dy[lo_a] - dy[lo_b]) ** 2 + (dy[lo_a + 1] - dy[lo_b + 1]) ** 2
                            + (dy[lo_a + 2] - dy[lo_b + 2]) ** 2)
         if gap <= 2.0 * dt * (_pair_speed(ya, yb) + da * dt + rebound[a] + rebound[b]):

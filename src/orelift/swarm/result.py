@@ -21,7 +21,7 @@ from orelift.analysis.metrics import METRIC_NAMES, Series, compute_metrics
 from orelift.config import Case, to_toml
 from orelift.core import status
 from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START, ST_N_EV
-from orelift.core.params import riser_motion
+from orelift.core.params import S_SPIN, riser_motion
 from orelift.result import events_table, json_ready, motion_provenance
 from orelift.simulate import merge_contact_states
 from orelift.swarm import cluster as pc
@@ -197,6 +197,10 @@ def build_swarm_dataset(case: Case, cases: list[Case], t: np.ndarray, samples: n
             "time": ("time", t, {"units": "s", "standard_name": "time"}),
         },
     )
+    if case.forces.rotation:
+        for c, name in enumerate(("wx", "wy", "wz")):
+            ds[name] = (("particle", "time"), samples[:, :, S_SPIN + c], {"units": "rad/s",
+                                                                          "long_name": f"particle angular velocity {name[1]}"})
     ds.attrs.update({"title": "orelift swarm in a periodic riser section", "featureType": "trajectory",
                      "Conventions": "CF-1.10", "orelift_version": __version__, "config_toml": to_toml(case),
                      "section_length_m": case.swarm.length, **motion_provenance(case)})

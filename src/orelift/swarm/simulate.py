@@ -90,8 +90,8 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     pair_events = np.full((n, swarm_event_capacity(case), N_PAIR_FIELDS), np.nan)
     n_pair = np.zeros(n, dtype=np.int64)
     counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
-    work = np.zeros((n, 6, N_STATE))
-    k = np.zeros((n, 7, N_STATE))
+    work = np.zeros((n, 6, y0.shape[1]))  # N_STATE, or N_STATE_SPIN with spin
+    k = np.zeros((n, 7, y0.shape[1]))
     terms = np.zeros((n, N_TERMS, 3))
     hs = np.zeros((n, N_HS))
     st = np.zeros((n, N_ST))
