@@ -173,7 +173,10 @@ def test_dilute_swarm_gives_the_single_particle_metrics():
     mean of each metric (30)-(34) within 1 % (the collision phase within 0.01 of a period). The
     suspension's drag and buoyancy at this fraction raise v_pz,ave by 0.3-1 % (each particle
     feels the local fraction, its own volume included); without them every particle's metrics
-    are the single particle's to 1e-5."""
+    are the single particle's to 1e-5, and the wall's wear at the swarm's own solids flow is the
+    single particle's dilute-flow wear at that flow (to 1e-3: that one spreads the impacts over
+    the riser by v_pz,ave, a trapezoidal mean of 40 samples a period, the swarm's flow is its
+    particles' exact mean rise)."""
     base = {"riser.motion.frequency": 1.5, "run.samples_per_period": 40}
     single = simulate(load_case(None, base))
     for extra, tol in (({}, 0.01), ({"swarm.voidage_drag": "none", "swarm.buoyancy": "fluid"}, 1e-5)):
@@ -183,6 +186,10 @@ def test_dilute_swarm_gives_the_single_particle_metrics():
             values = res.per_particle[k] if tol < 1e-3 else res.metrics["per_particle"][k]["mean"]
             assert np.allclose(values, single.metrics[k], rtol=tol), k
         assert np.allclose(res.per_particle["phase"], single.metrics["phase"], atol=0.01)
+    flow = res.wear["solids_flow_t_per_h"] / single.case.wear.solids_flow  # the swarm's flow in the single's units
+    assert res.wear["mean_impact_speed"] == pytest.approx(single.wear["mean_impact_speed"], rel=1e-5)
+    for k in ("impacts_per_metre_per_second", "mean_thinning_mm_per_year"):
+        assert res.wear[k] > 0 and res.wear[k] == pytest.approx(flow * single.wear[k], rel=1e-3), k
 
 
 def settling(concentration, buoyancy="mixture", drag="di_felice1994"):

@@ -111,12 +111,7 @@ def _print_table(result, out_dir: Path | None) -> None:
         console.print(f"regime: {g.regime} (period {g.period or '-'}, {g.impacts_per_period:g} impacts per period, "
                       f"{shape}{', mirror images' if g.symmetric else ''})")
     if result.wear and result.wear["impacts_per_metre_per_second"] > 0:
-        w, cw = result.wear, result.case.wear
-        console.print(f"wall load at {cw.solids_flow:g} t/h of solids: {w['impacts_per_metre_per_second']:.4g} impacts "
-                      f"per metre per second at {w['mean_impact_speed']:.3g} m/s, {w['mean_impact_angle']:.3g} deg to the wall; "
-                      f"thinning up to {w['max_thinning_mm_per_year']:.3g} mm/year, "
-                      f"{w['mean_thinning_mm_per_year']:.3g} mm/year around the circumference "
-                      f"(model {w['model']}; {w['validity']})", markup=False)
+        _print_wear(console, result.wear, result.case.wear.solids_flow)
     if c.forces.rotation and len(result.events):
         spin = result.events["rebound_spin"].to_numpy()
         console.print(f"spin after the wall contacts: {spin.mean():.3g} rad/s on average, up to {spin.max():.3g} rad/s")
@@ -208,6 +203,14 @@ SWARM_LABELS = {
 }
 
 
+def _print_wear(console, w: dict, solids_flow: float) -> None:
+    console.print(f"wall load at {solids_flow:.4g} t/h of solids: {w['impacts_per_metre_per_second']:.4g} impacts "
+                  f"per metre per second at {w['mean_impact_speed']:.3g} m/s, {w['mean_impact_angle']:.3g} deg to the wall; "
+                  f"thinning up to {w['max_thinning_mm_per_year']:.3g} mm/year, "
+                  f"{w['mean_thinning_mm_per_year']:.3g} mm/year around the circumference "
+                  f"(model {w['model']}; {w['validity']})", markup=False)
+
+
 def _print_swarm(result, out_dir: Path) -> None:
     console = Console()
     c, m = result.case, result.metrics or {}
@@ -225,6 +228,8 @@ def _print_swarm(result, out_dir: Path) -> None:
     for key, v in (m.get("per_particle") or {}).items():
         table.add_row(METRIC_LABELS[key].split("  ")[0] + " mean (p5-p95)", f"{v['mean']:.4g} ({v['p5']:.3g}-{v['p95']:.3g})")
     console.print(table)
+    if result.wear and result.wear["impacts_per_metre_per_second"] > 0:
+        _print_wear(console, result.wear, result.wear["solids_flow_t_per_h"])
     tm = result.timing
     console.print(f"{tm['particle_steps']} particle-steps, {tm['wall_contacts']} wall and {tm['pair_contacts']} pair "
                   f"contacts, {tm['macro_steps']} macro steps, integration {tm['integrate_s']:.3f} s")

@@ -202,7 +202,7 @@ def _swarm_fields(r) -> dict:
     row = {"status": r.status, "settle_drift": np.nan, "steps": r.timing["particle_steps"], **regime_fields(None)}
     per = m.get("per_particle") or {}
     row.update({k: per[k]["mean"] if k in per else np.nan for k in METRIC_NAMES})
-    row.update({k: np.nan for k in WEAR_NAMES})
+    row.update({k: r.wear[k] if r.wear else np.nan for k in WEAR_NAMES})
     row.update({k: float(m[k]) if k in m else np.nan for k in SWARM_NAMES if k not in SWARM_SPREADS})
     row.update({k: m[src]["mean"] if src in m else np.nan for k, src in SWARM_SPREADS.items()})
     row.update({"n_contacts": len(e), "max_impact_normal_speed": e["impact_normal_speed"].max() if len(e) else np.nan,

@@ -1,13 +1,15 @@
 """Load and wear on the riser wall from a run's wall contacts over the metric window
 (docs/model.md §6.2).
 
-Every particle of the solids flow is taken to move as the simulated one (a dilute flow: no
-particle-particle interaction). A solids mass flow Q_s carries N = Q_s/m_p particles a second;
-each spends 1/v_pz,ave seconds in a metre of riser and hits the wall c = (collisions per period)
-f times a second there, so the wall of one metre takes N c / v_pz,ave impacts a second. Each
-impact removes E(U, alpha) m_p of wall (``orelift.physics.erosion``, U the impact speed relative
-to the wall, alpha its angle to the surface); spread over the circumference sector where it hits
-and divided by the wall density, that is a thinning rate.
+One particle: every particle of the solids flow is taken to move as the simulated one (a dilute
+flow: no particle-particle interaction). A solids mass flow Q_s carries N = Q_s/m_p particles a
+second; each spends 1/v_pz,ave seconds in a metre of riser and hits the wall c = (collisions per
+period) f times a second there, so the wall of one metre takes N c / v_pz,ave impacts a second.
+A swarm: its section of length L is the flow, so the wall of one metre takes its window's
+impacts / (window L) a second, at the solids flow the swarm carries. Each impact removes
+E(U, alpha) m_p of wall (``orelift.physics.erosion``, U the impact speed relative to the wall,
+alpha its angle to the surface, m_p the mass of the particle that hits); spread over the
+circumference sector where it hits and divided by the wall density, that is a thinning rate.
 """
 
 from __future__ import annotations
@@ -19,12 +21,12 @@ import numpy as np
 from orelift.physics.erosion import VALIDITY, dnv_erosion_ratio, finnie_erosion_ratio, oka_erosion_ratio
 
 SECONDS_PER_YEAR = 365.25 * 24 * 3600
-def erosion_ratio(case, speed, alpha):
+def erosion_ratio(case, speed, alpha, diameter):
     """E [kg of wall per kg of particles] of ``wear.model`` at impact speed [m/s] and angle to the
-    surface [rad] (``orelift.physics.erosion``)."""
+    surface [rad] of particles of ``diameter`` [m] (``orelift.physics.erosion``)."""
     w = case.wear
     if w.model == "oka2005":
-        return oka_erosion_ratio(speed, alpha, case.particle.diameter, w.wall_hardness, w.wall_density)
+        return oka_erosion_ratio(speed, alpha, diameter, w.wall_hardness, w.wall_density)
     if w.model == "finnie1960":
         return finnie_erosion_ratio(speed, alpha, w.flow_stress, w.wall_density)
     return dnv_erosion_ratio(speed, alpha, w.erosion_constant, w.velocity_exponent)
@@ -35,22 +37,35 @@ WEAR_NAMES = ("impacts_per_metre_per_second", "mean_impact_speed", "mean_impact_
 
 
 def wall_wear(case, contacts, vpz_ave: float) -> dict:
-    """Impacts per metre of riser per second, the mean impact speed [m/s] and angle [degree], the
-    thinning rate per circumference sector (``sector_theta`` its centre in degrees, from +x in
-    the riser's frame; ``thinning_mm_per_year``), its largest and its mean over the circumference.
+    """The wear of a single-particle run (``wear_map``) at the solids flow ``wear.solids_flow``.
     ``contacts``: the events table over the window; ``vpz_ave``: the mean lifting velocity [m/s]."""
+    m_p = case.particle.density * math.pi * case.particle.diameter ** 3 / 6
+    particles_per_s = case.wear.solids_flow * 1000.0 / 3600.0 / m_p
+    per_particle = len(contacts) / case.run.averaging_periods * case.frequency  # impacts a second
+    impacts = particles_per_s * per_particle / vpz_ave if vpz_ave > 0 else math.nan
+    return wear_map(case, contacts, impacts, np.full(len(contacts), m_p), np.full(len(contacts), case.particle.diameter))
+
+
+def swarm_wall_wear(case, contacts, masses, diameters) -> dict:
+    """The wear of a swarm (``wear_map``): the wall contacts of its section over the window
+    (``contacts``), each by a particle of mass ``masses`` [kg] and diameter ``diameters`` [m];
+    its solids flow is the swarm's own."""
+    window = case.run.averaging_periods * case.period
+    return wear_map(case, contacts, len(contacts) / (window * case.swarm.length), masses, diameters)
+
+
+def wear_map(case, contacts, impacts: float, masses, diameters) -> dict:
+    """Impacts per metre of riser per second (``impacts``), the mean impact speed [m/s] and angle
+    [degree], the thinning rate per circumference sector (``sector_theta`` its centre in
+    degrees, from +x in the riser's frame; ``thinning_mm_per_year``), its largest and its mean
+    over the circumference; each contact removes E m of wall, m its particle's mass."""
     w = case.wear
     n_sec = w.sectors
     edges = np.linspace(-180.0, 180.0, n_sec + 1)
     centres = 0.5 * (edges[1:] + edges[:-1])
-    periods = case.run.averaging_periods
     speed = np.hypot(contacts["impact_normal_speed"].to_numpy(), contacts["impact_tangential_speed"].to_numpy())
     angle = contacts["impact_angle"].to_numpy()
-    m_p = case.particle.density * math.pi * case.particle.diameter ** 3 / 6
-    particles_per_s = w.solids_flow * 1000.0 / 3600.0 / m_p
-    per_particle = len(contacts) / periods * case.frequency  # impacts a second
-    impacts = particles_per_s * per_particle / vpz_ave if vpz_ave > 0 else math.nan
-    eroded = erosion_ratio(case, speed, np.radians(angle)) * m_p
+    eroded = erosion_ratio(case, speed, np.radians(angle), np.asarray(diameters)) * np.asarray(masses)
     sector = np.clip(np.searchsorted(edges, contacts["theta"].to_numpy(), side="right") - 1, 0, n_sec - 1)
     share = np.bincount(sector, weights=eroded, minlength=n_sec) / max(len(contacts), 1)  # kg per impact
     area = math.pi * case.riser.diameter / n_sec  # m2 of wall per sector and metre of riser

@@ -18,6 +18,7 @@ import xarray as xr
 
 from orelift import __version__
 from orelift.analysis.metrics import METRIC_NAMES, Series, compute_metrics
+from orelift.analysis.wear import swarm_wall_wear
 from orelift.config import Case, to_toml
 from orelift.core import status
 from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START, ST_N_EV
@@ -122,6 +123,7 @@ class SwarmResult:
     metrics: dict | None
     per_particle: pd.DataFrame | None
     profile: pd.DataFrame | None
+    wear: dict | None = None  # load and wear on the wall over the window (``orelift.analysis.wear``)
     timing: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
@@ -137,6 +139,7 @@ class SwarmResult:
         return {
             "status": self.status, "explanation": self.explanation, "particles": int(self.dataset.sizes["particle"]),
             "metrics": json_ready(self.metrics) if self.metrics else None, "t_final": self.t_final,
+            "wear": json_ready(self.wear) if self.wear else None,
             "config": self.case.model_dump(mode="json"), **motion_provenance(self.case), "timing": self.timing,
             "warnings": self.warnings, "orelift_version": __version__,
         }
@@ -207,24 +210,31 @@ def build_swarm_dataset(case: Case, cases: list[Case], t: np.ndarray, samples: n
     return ds
 
 
+def mean_velocity(t: np.ndarray, z: np.ndarray, a: float, b: float) -> float:
+    """The particles' mean axial velocity over (a, b): their mean rise (z, unwrapped, at the
+    samples) over the time, exact where a and b are sample times (a mean of the sampled
+    velocities misses the impacts' jumps between samples)."""
+    rise = [np.interp(b, t, zi) - np.interp(a, t, zi) for zi in z]
+    return float(np.mean(rise) / (b - a))
+
+
 def ensemble_metrics(case: Case, ds: xr.Dataset, walls: pd.DataFrame, pairs: pd.DataFrame,
                      per_particle: pd.DataFrame | None) -> dict:
-    """Over the averaging window: the mean solids velocity (transport velocity) and its ratio to
-    U, per period too; the solids flux; the per-particle metrics as distributions; wall and pair
+    """Over the averaging window: the mean solids velocity (transport velocity, ``mean_velocity``)
+    and its ratio to U, per period too; the solids flux; the per-particle metrics as distributions; wall and pair
     collisions per particle per period; the impact speeds. In still fluid (U = 0) the settling
     velocity is also given in the frame of zero net volume flux (eps times the slip)."""
     n = ds.sizes["particle"]
     t = ds["time"].to_numpy()
+    z = ds["z"].to_numpy()
     t0, periods = case.window_start, case.run.averaging_periods
-    in_window = t >= t0
-    vz = ds["vz"].to_numpy()[:, in_window]
     U = case.riser.axial_velocity
     volumes = np.pi / 6 * ds["diameter"].to_numpy() ** 3
     fraction = float(volumes.sum() / (np.pi * (case.riser.diameter / 2) ** 2 * case.swarm.length))
     rho_s = float((volumes * ds["density"].to_numpy()).sum() / volumes.sum())
-    v_s = float(vz.mean())
     edges = t0 + case.period * np.arange(periods + 1)
-    per_period = [float(ds["vz"].to_numpy()[:, (t >= a) & (t < b)].mean()) for a, b in zip(edges[:-1], edges[1:])]
+    v_s = mean_velocity(t, z, edges[0], edges[-1])
+    per_period = [mean_velocity(t, z, a, b) for a, b in zip(edges[:-1], edges[1:])]
     wall_w = walls[walls["t_start"] >= t0]
     pair_w = pairs[pairs["t_start"] >= t0]
     out = {
@@ -246,6 +256,18 @@ def ensemble_metrics(case: Case, ds: xr.Dataset, walls: pd.DataFrame, pairs: pd.
     return out
 
 
+def swarm_wear(case: Case, ds: xr.Dataset, walls: pd.DataFrame, metrics: dict) -> dict:
+    """The wall's load and wear from the swarm's wall contacts over the window
+    (``orelift.analysis.wear.swarm_wall_wear``), at the solids flow the swarm carries."""
+    window = walls[walls["t_start"] >= case.window_start]
+    particle = window["particle"].to_numpy()
+    d = ds["diameter"].to_numpy()[particle]
+    masses = ds["density"].to_numpy()[particle] * np.pi / 6 * d ** 3
+    wear = swarm_wall_wear(case, window, masses, d)
+    wear["solids_flow_t_per_h"] = metrics["solids_flux"] * np.pi * (case.riser.diameter / 2) ** 2 * 3.6
+    return wear
+
+
 def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_events, n_pair, counters, diagnostics,
                  wall) -> SwarmResult:
     done = np.all(np.isfinite(samples[:, :, 0]), axis=0)
@@ -256,11 +278,13 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
     walls = wall_table(cases, events, st)
     pairs = pair_table(pair_events, n_pair)
     name = status.NAMES[code]
-    metrics = per_particle = profile = None
+    metrics = per_particle = profile = wear = None
     if code == status.OK:
         if case.riser.axial_velocity > 0:
             per_particle = per_particle_metrics(case, t, samples, events, st)
         metrics = ensemble_metrics(case, ds, walls, pairs, per_particle)
+        if case.riser.axial_velocity > 0:
+            wear = swarm_wear(case, ds, walls, metrics)
         r = np.hypot(ds["x_rel"].to_numpy(), ds["y_rel"].to_numpy())[:, t >= case.window_start]
         profile = radial_profile(case, r, np.pi / 6 * ds["diameter"].to_numpy() ** 3)
     timing = {
@@ -280,4 +304,5 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
                         "without a contact record (their onset was not resolved; each was resolved from there on): "
                         "lower swarm.macro_step")
     return SwarmResult(case=case, status=name, t_final=t_final, dataset=ds, wall_contacts=walls, pair_contacts=pairs,
-                       metrics=metrics, per_particle=per_particle, profile=profile, timing=timing, warnings=warnings)
+                       metrics=metrics, per_particle=per_particle, profile=profile, wear=wear, timing=timing,
+                       warnings=warnings)
