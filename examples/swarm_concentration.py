@@ -1,7 +1,8 @@
 """The swarm at the concentrations of real lifting: the paper's reference (f D/U = 0.1) and
 collision (0.15) cases, A/D = 1, at 1, 5, 10 and 15 % solids, equal spheres and a log-normal size
 spread (sigma = 0.25 of ln d, median 15 mm): transport velocity, wall and pair collisions per
-particle per period, the mean wall impact speed, against the single particle.
+particle per period, the mean wall impact speed and the wall's thinning per t/h of solids lifted
+(the default wear model), against the single particle.
 
     python examples/swarm_concentration.py [--out swarm-study] [--periods 10] [--length 0.5]
 
@@ -27,7 +28,7 @@ CASES = {"reference": 1.0, "collision": 1.5}  # riser.motion.frequency [Hz]: f D
 FRACTIONS = (0.01, 0.05, 0.10, 0.15)
 SPREADS = {"equal": {}, "lognormal": {"swarm.size.distribution": "lognormal", "swarm.size.sigma": 0.25}}
 COLUMNS = ("transport_velocity_over_U", "wall_collisions_per_particle_per_period",
-           "pair_collisions_per_particle_per_period", "mean_wall_impact_speed")
+           "pair_collisions_per_particle_per_period", "mean_wall_impact_speed", "thinning_per_solids_flow")
 
 
 def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd.DataFrame:
@@ -39,7 +40,9 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
                      "transport_velocity_over_U": single.metrics["vpz_ave_over_U"],
                      "wall_collisions_per_particle_per_period": single.metrics["collisions_per_period"],
                      "pair_collisions_per_particle_per_period": 0.0,
-                     "mean_wall_impact_speed": single.events["impact_normal_speed"].mean(), "missed_contacts": 0,
+                     "mean_wall_impact_speed": single.events["impact_normal_speed"].mean(),
+                     "thinning_per_solids_flow": single.wear["mean_thinning_mm_per_year"] / single.case.wear.solids_flow,
+                     "missed_contacts": 0,
                      "redone_contacts": 0, "integrate_s": single.timing["integrate_s"]})
         for sizes, extra in SPREADS.items():
             for phi in fractions:
@@ -51,17 +54,26 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
                              "solids_fraction": m.get("solids_fraction", phi), "particles": res.dataset.sizes["particle"],
                              **{k: m.get(k, float("nan")) for k in COLUMNS[:3]},
                              "mean_wall_impact_speed": m["wall_impact_speed"]["mean"] if m else float("nan"),
+                             "thinning_per_solids_flow": thinning_per_flow(res.wear),
                              "missed_contacts": res.timing["missed_contacts"], "redone_contacts": res.timing["redone_contacts"],
                              "integrate_s": res.timing["integrate_s"]})
     return pd.DataFrame(rows)
 
 
+def thinning_per_flow(wear: dict | None) -> float:
+    """Mean thinning of the wall around the circumference per t/h of solids [mm/year per t/h]."""
+    if not wear or wear["solids_flow_t_per_h"] <= 0:
+        return float("nan")
+    return wear["mean_thinning_mm_per_year"] / wear["solids_flow_t_per_h"]
+
+
 def figure(table: pd.DataFrame):
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7), sharex=True)
     labels = {"transport_velocity_over_U": "mean solids velocity / U",
               "wall_collisions_per_particle_per_period": "wall collisions / particle / period",
               "pair_collisions_per_particle_per_period": "pair collisions / particle / period",
-              "mean_wall_impact_speed": "mean wall impact speed [m/s]"}
+              "mean_wall_impact_speed": "mean wall impact speed [m/s]",
+              "thinning_per_solids_flow": "wall thinning per t/h of solids [mm/year]"}
     for ax, col in zip(axes.flat, COLUMNS):
         for (case, sizes), part in table[table["sizes"] != "single"].groupby(["case", "sizes"]):
             single = table[(table["case"] == case) & (table["sizes"] == "single")][col].iloc[0]
@@ -70,8 +82,11 @@ def figure(table: pd.DataFrame):
             ax.axhline(single, color="tab:blue" if case == "reference" else "tab:red", lw=0.6, ls=":")
         ax.set_ylabel(labels[col])
         ax.grid(alpha=0.3)
-    for ax in axes[1]:
+    axes[1, 2].set_visible(False)
+    for ax in axes[1, :2]:
         ax.set_xlabel("solids fraction [%]")
+    axes[0, 2].tick_params(labelbottom=True)
+    axes[0, 2].set_xlabel("solids fraction [%]")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("swarm in the vibrating riser, A/D = 1 (dotted: the single particle)")
     fig.tight_layout()

@@ -68,5 +68,6 @@ def test_swarm_concentration(tmp_path):
     table = module.study(2, 0.3, fractions=(0.02,), cases={"collision": 1.5})
     assert list(table["sizes"]) == ["single", "equal", "lognormal"]
     assert (table["transport_velocity_over_U"] > 0.1).all() and (table["particles"][1:] > 1).all()
+    assert (table["thinning_per_solids_flow"] > 0).all()  # the collision case hits the wall
     module.figure(table).savefig(tmp_path / "study.png")
     assert (tmp_path / "study.png").stat().st_size > 10_000
