@@ -31,6 +31,13 @@ COLUMNS = ("transport_velocity_over_U", "wall_collisions_per_particle_per_period
            "pair_collisions_per_particle_per_period", "mean_wall_impact_speed", "thinning_per_solids_flow")
 
 
+def window_mean_impact(result) -> float:
+    """The single particle's mean wall impact speed over the averaging window (NaN without one)."""
+    e = result.events
+    speeds = e.loc[e["t_start"] >= result.case.window_start, "impact_normal_speed"]
+    return float(speeds.mean()) if len(speeds) else float("nan")
+
+
 def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd.DataFrame:
     rows = []
     for name, freq in cases.items():
@@ -40,7 +47,7 @@ def study(periods: float, length: float, fractions=FRACTIONS, cases=CASES) -> pd
                      "transport_velocity_over_U": single.metrics["vpz_ave_over_U"],
                      "wall_collisions_per_particle_per_period": single.metrics["collisions_per_period"],
                      "pair_collisions_per_particle_per_period": 0.0,
-                     "mean_wall_impact_speed": single.events["impact_normal_speed"].mean(),
+                     "mean_wall_impact_speed": window_mean_impact(single),
                      "thinning_per_solids_flow": single.wear["mean_thinning_mm_per_year"] / single.case.wear.solids_flow,
                      "missed_contacts": 0,
                      "redone_contacts": 0, "integrate_s": single.timing["integrate_s"]})
