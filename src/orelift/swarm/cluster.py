@@ -212,7 +212,8 @@ def _segment(t0, t1, members, pairs, radii, work, hs, p_all, o, motion, t_out, s
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
     t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
     member's state is ``work[i, 0]`` (in, and out), its stepper row ``st[i]`` is read for its
-    open wall contact and left ready for ``orelift.core.integrator.advance``. As in the
+    open wall contact and left ready for ``orelift.core.integrator.advance``, its history
+    (``hs[i]``, modes ``hist[i]``) committed on every accepted step. As in the
     single-particle core, every contact's start and end is located on the dense output and the
     step cut there, the contact force acts only inside the contact, and its first
     SUSTAINED_CONTACT t_c are stepped at t_c/N. Wall contacts go to ``events[i]``, pair contacts
