@@ -35,9 +35,9 @@ def test_run_writes_the_swarm_store_and_figures_and_animate_a_gif(tmp_path):
 
 
 def test_bad_swarm_input_exits_2_with_the_rule(tmp_path):
-    res = runner.invoke(app, ["run", "--set", "swarm.count=3", "--set", "forces.rotation=true", "--out", str(tmp_path)])
+    res = runner.invoke(app, ["run", "--set", "swarm.count=3", "--set", "solver.mode=paper", "--out", str(tmp_path)])
     assert res.exit_code == 2
-    assert "forces.rotation" in res.output and "Traceback" not in res.output
+    assert "solver.mode" in res.output and "Traceback" not in res.output
     res = runner.invoke(app, ["run", "--set", "swarm.concentration=0.35", "--set", "swarm.length=0.1",
                               "--set", "riser.diameter=0.04", "--out", str(tmp_path)])
     assert res.exit_code == 2 and "too dense" in res.output
