@@ -221,9 +221,10 @@ def mean_velocity(t: np.ndarray, z: np.ndarray, a: float, b: float) -> float:
 def ensemble_metrics(case: Case, ds: xr.Dataset, walls: pd.DataFrame, pairs: pd.DataFrame,
                      per_particle: pd.DataFrame | None) -> dict:
     """Over the averaging window: the mean solids velocity (transport velocity, ``mean_velocity``)
-    and its ratio to U, per period too; the solids flux; the per-particle metrics as distributions; wall and pair
-    collisions per particle per period; the impact speeds. In still fluid (U = 0) the settling
-    velocity is also given in the frame of zero net volume flux (eps times the slip)."""
+    and its ratio to U, per period too; the solids flux; the per-particle metrics as
+    distributions; wall and pair collisions per particle per period; the impact speeds. In still
+    fluid (U = 0) the settling velocity is also given in the frame of zero net volume flux (eps
+    times the slip)."""
     n = ds.sizes["particle"]
     t = ds["time"].to_numpy()
     z = ds["z"].to_numpy()
@@ -280,11 +281,10 @@ def finish_swarm(case, cases, code, t_final, t_out, samples, events, st, pair_ev
     name = status.NAMES[code]
     metrics = per_particle = profile = wear = None
     if code == status.OK:
-        if case.riser.axial_velocity > 0:
-            per_particle = per_particle_metrics(case, t, samples, events, st)
+        lifted = case.riser.axial_velocity > 0  # the metrics (30)-(34) and the wear need the flow
+        per_particle = per_particle_metrics(case, t, samples, events, st) if lifted else None
         metrics = ensemble_metrics(case, ds, walls, pairs, per_particle)
-        if case.riser.axial_velocity > 0:
-            wear = swarm_wear(case, ds, walls, metrics)
+        wear = swarm_wear(case, ds, walls, metrics) if lifted else None
         r = np.hypot(ds["x_rel"].to_numpy(), ds["y_rel"].to_numpy())[:, t >= case.window_start]
         profile = radial_profile(case, r, np.pi / 6 * ds["diameter"].to_numpy() ** 3)
     timing = {

@@ -4,7 +4,7 @@ full contact record) restarts from exactly where it began, so the redone step is
 would have been.
 
 Saved per particle: the stepper's row (``orelift.core.integrator.ST_*``), its state, first stage
-and the contact load at the step start, the held force terms, the history state, its dashpot
+and the contact load at the step start, the held force terms, the history state and modes, its dashpot
 constant (the one parameter a step changes: the wet contact model sets it per impact), its
 counters, its open wall contact record and its pair contact records from the first one still
 open on.

@@ -15,7 +15,7 @@ import numpy as np
 from orelift.config import Case
 from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST
 from orelift.core.params import (
-    GRAVITY, N_SAMPLE, N_STATE, N_TERMS, O_DRAG_LAW, O_VOIDAGE, P_CHI, P_RHO_P, history_table, initial_state, pack,
+    GRAVITY, N_SAMPLE, N_TERMS, O_DRAG_LAW, O_VOIDAGE, P_CHI, P_RHO_P, history_table, initial_state, pack,
 )
 from orelift.physics.history import N_HS
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
