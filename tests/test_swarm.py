@@ -19,10 +19,14 @@ D_P, RHO_P = 0.015, 2000.0
 METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
 
 
-@pytest.mark.parametrize("forces", [{}, {"forces.history": True}, {"forces.rotation": True}])
+@pytest.mark.parametrize(
+    "forces",
+    [{}, {"forces.history": True}, {"forces.rotation": True}, {"forces.turbulent_dispersion": "pipe"}],
+)
 def test_one_particle_is_the_single_particle_run(forces):
     """Trajectory and metrics of a swarm of one equal simulate()'s (to 1e-9; in fact bit for bit:
-    a lone particle is never interrupted), with the history force or spin too."""
+    a lone particle is never interrupted), with the history force, spin or the random walk (the
+    swarm's particle 0 draws the single run's stream) too."""
     case = load_case(
         None,
         {

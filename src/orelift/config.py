@@ -119,6 +119,11 @@ class Riser(_Section):
         description="radius, as a fraction of R, inside which the power-law cusp on the axis is "
         "replaced by a C2 even polynomial in r [-]",
     )
+    roughness: NonNegative = Field(
+        4.5e-5,
+        description="wall roughness e [m] (commercial steel): the friction factor behind the pipe's "
+        "turbulence (forces.turbulent_dispersion = 'pipe')",
+    )
     youngs_modulus: Positive = Field(200.0e9, description="E_w [Pa]")
     poisson_ratio: Poisson = Field(0.3, description="nu_w [-]")
     motion: RiserMotion = Field(default_factory=RiserMotion)
@@ -231,6 +236,26 @@ class Forces(_Section):
         "loth2008",
         description="its coefficient: Loth (2008), linear in the spin ratio at every Re_p; or "
         "Oesterlé & Bui Dinh (1998), fitted for spin ratios d|Omega|/(2|w|) of 1-6 at Re_p < 140",
+    )
+    turbulent_dispersion: Literal["off", "pipe", "homogeneous"] = Field(
+        "off",
+        description="the fluid velocity fluctuation the particle sees, a continuous random walk "
+        "(docs/model.md §3.4): 'off' (the paper's time-mean flow), 'pipe' (the riser's own turbulence "
+        "from its friction velocity), 'homogeneous' (turbulence_intensity and turbulence_time_scale)",
+    )
+    turbulence_intensity: Positive = Field(
+        0.05, description="r.m.s. fluctuation of each component, 'homogeneous' only [m/s]"
+    )
+    turbulence_time_scale: Positive = Field(
+        0.1, description="Lagrangian integral time scale T_L, 'homogeneous' only [s]"
+    )
+    dispersion_seed: Annotated[int, Field(ge=0)] = Field(
+        0, description="seed of the random walk (each swarm particle draws its own stream from it) [-]"
+    )
+    dispersion_step: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = Field(
+        0.03,
+        description="the fluctuation is redrawn after this fraction of the longer of its own time "
+        "scale and the particle's response time (at most T_L) [-]",
     )
 
 
@@ -455,6 +480,7 @@ class Case(_Section):
                 f"forces.history_coefficient = '{self.forces.history_coefficient}' cannot be combined with "
                 "forces.history_kernel = 'mei_adrian' (its kernel replaces the coefficient: use 'basset', C_H = 6)"
             )
+        self._dispersion_rules()
         if self.contact.roughness >= d / 2:
             raise ValueError(
                 f"contact.roughness = {self.contact.roughness:g} m must be smaller than the particle radius "
@@ -498,6 +524,36 @@ class Case(_Section):
         """The swarm section asks for more than one particle."""
         sw = self.swarm
         return sw.concentration is not None or (sw.count or 1) > 1
+
+    def _dispersion_rules(self) -> None:
+        """The random walk needs a fluid velocity that is continuous in time for the history force,
+        and the pipe's turbulence a turbulent flow in a pipe."""
+        mode = self.forces.turbulent_dispersion
+        if mode == "off":
+            return
+        rules = [
+            (
+                "forces.history",
+                self.forces.history,
+                "the history integral needs a fluid velocity continuous in time",
+            ),
+        ]
+        if mode == "pipe":
+            rules += [
+                ("domain", self.domain != "riser", "the pipe's turbulence lives in the riser"),
+                ("riser.profile", self.riser.profile == "poiseuille", "a laminar profile has no turbulence"),
+                (
+                    "riser.axial_velocity",
+                    self.riser.axial_velocity == 0.0,
+                    "still fluid has no pipe turbulence",
+                ),
+            ]
+        for key, bad, why in rules:
+            if bad:
+                raise ValueError(
+                    f"{key} = {_value(self, key)!r} cannot be used with forces.turbulent_dispersion = "
+                    f"'{mode}' ({why})"
+                )
 
     def _swarm_rules(self) -> None:
         """What a swarm needs: a riser, the adaptive contact stepping, one of count and

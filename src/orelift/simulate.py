@@ -193,8 +193,8 @@ def finish(
                 case.riser.diameter,
                 case.run.settle_tolerance,
             )
-        if drift > case.run.settle_tolerance:
-            name = status.NAMES[status.NOT_SETTLED]
+        if drift > case.run.settle_tolerance and case.forces.turbulent_dispersion == "off":
+            name = status.NAMES[status.NOT_SETTLED]  # a random walk never settles to a periodic state
         starts = table["t_start"].to_numpy()  # in order: the window's contacts are the last rows
         window = table.iloc[np.searchsorted(starts, case.window_start) :]
         scale = velocity_scale(case.riser.axial_velocity, settling or 0.0, case.riser.diameter, case.period)
@@ -288,6 +288,11 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     in ``Result.status``; metrics are then not computed.
     """
     run = backend_function(backend)
+    if backend == "scipy" and case.forces.turbulent_dispersion != "off":
+        raise NotImplementedError(
+            f"forces.turbulent_dispersion = '{case.forces.turbulent_dispersion}' is modelled by the "
+            "compiled backend only (the SciPy reference path has no random walk)"
+        )
     prep = prepare(case)
     capacity = event_capacity(case)
     w0 = time.perf_counter()

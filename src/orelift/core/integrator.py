@@ -16,6 +16,7 @@ from orelift.core import contact_record as cr
 from orelift.core import status
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
+from orelift.core.dispersion import N_WALK, next_interval, refresh, walk_start
 from orelift.core.dopri import C, dense, stage_state
 from orelift.core.geometry import wall
 from orelift.core.params import (
@@ -24,6 +25,7 @@ from orelift.core.params import (
     O_ADDED_MASS,
     O_CLIPPED,
     O_CONTACT,
+    O_DISPERSION,
     O_FIXED_CONTACT_STEP,
     O_HISTORY,
     O_HOLD_FLUID,
@@ -48,6 +50,8 @@ from orelift.core.params import (
     P_RHO_P,
     P_RTOL,
     P_ST_CRIT,
+    P_UT_X,
+    S_FLUCTUATION,
     S_HISTORY,
     S_SPIN,
     T_CONTACT,
@@ -141,10 +145,13 @@ def _dopri_step(t, y, h, k, p, o, motion, in_contact, terms, ystage, ynew, hist,
 @kernel
 def sample(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, out):
     """An output sample: the translational state, the history force at that time (zero when it
-    is off) and the angular velocity (zero without rotation): ``orelift.core.params.N_SAMPLE``."""
+    is off), the angular velocity (zero without rotation) and the fluid fluctuation seen (zero
+    without dispersion): ``orelift.core.params.N_SAMPLE``."""
     out[:N_STATE] = y[:N_STATE]
     out[N_STATE:] = 0.0
     out[S_SPIN : S_SPIN + y.shape[0] - N_STATE] = y[N_STATE:]
+    if o[O_DISPERSION]:
+        out[S_FLUCTUATION : S_FLUCTUATION + 3] = p[P_UT_X : P_UT_X + 3]
     if o[O_HISTORY]:
         force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs)
         out[S_HISTORY : S_HISTORY + 3] = terms[T_HISTORY]
@@ -283,8 +290,40 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     )
     for c in range(counters.shape[0]):
         counters[c] = 0
-    start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
-    advance(t_end, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    if o[O_DISPERSION]:  # the walk held over intervals between which the stepper runs on
+        walk = np.zeros(N_WALK)
+        walk_start(walk, 0, o)
+        dt = next_interval(0.0, y0, p, o, motion, walk)
+        refresh(0.0, dt, y0, p, o, motion, walk)
+        start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+        t_next = dt
+        while True:
+            advance(
+                min(t_next, t_end),
+                p,
+                o,
+                motion,
+                t_out,
+                samples,
+                events,
+                counters,
+                hist,
+                work,
+                k,
+                terms,
+                hs,
+                st,
+            )
+            t = st[ST_T]
+            if t >= t_end or st[ST_CODE] != status.OK:
+                break
+            dt = next_interval(t, work[0], p, o, motion, walk)
+            refresh(t, dt, work[0], p, o, motion, walk)
+            first_stage(t, p, o, motion, counters, hist, work, k, terms, hs, st)
+            t_next = t + dt
+    else:
+        start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+        advance(t_end, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
     code = int(st[ST_CODE])
     y_final[:] = work[1] if code == status.NON_FINITE or code == status.WALL_PENETRATION else work[0]
     return code, int(st[ST_N_EV]), st[ST_T]
@@ -335,6 +374,16 @@ def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, ter
         True,
         status.OK,
     )
+
+
+@kernel
+def first_stage(t, p, o, motion, counters, hist, work, k, terms, hs, st):
+    """The first stage k[0] = f(t, y), the fluid rows of ``terms`` and the step's contact load
+    afresh at the stepper's state, after ``p`` changed between calls of ``advance``."""
+    force_terms(t, work[0], p, o, motion, st[ST_IN_PHASE] != 0.0, terms, k[0], hist, hs)
+    counters[C_RHS] += 1
+    work[5, 0:3] = terms[T_CONTACT]
+    st[ST_FLUID_AT_T] = 1.0
 
 
 @kernel

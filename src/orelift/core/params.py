@@ -34,6 +34,7 @@ from orelift.physics.restitution import (
     lubrication_critical_stokes,
 )
 from orelift.physics.rotation import SPIN_LIFT_LAWS
+from orelift.physics.turbulence import friction_velocity
 
 GRAVITY = 9.81
 
@@ -75,11 +76,21 @@ GRAVITY = 9.81
     P_VOIDAGE,
     P_CHI,
     P_RHO_BUOY,
-) = range(36)
-N_PARAMS = 36
+    P_USTAR,
+    P_TURB_SIGMA,
+    P_TURB_T,
+    P_DISP_STEP,
+    P_UT_X,
+    P_UT_Y,
+    P_UT_Z,
+) = range(43)
+N_PARAMS = 43
 # P_VOIDAGE: the fluid's volume fraction around the particle (1 alone; the swarm sets it);
 # P_CHI: the fixed voidage exponent of the Richardson-Zaki drag; P_RHO_BUOY: the density whose
-# hydrostatic gradient buoys the particle (rho_f, or the mixture's in a swarm)
+# hydrostatic gradient buoys the particle (rho_f, or the mixture's in a swarm); P_USTAR: the
+# pipe's friction velocity; P_TURB_SIGMA, P_TURB_T: the homogeneous turbulence's r.m.s. and T_L;
+# P_DISP_STEP: forces.dispersion_step; P_UT_*: the fluid velocity fluctuation the particle sees,
+# held over the walk's interval (``orelift.core.dispersion``)
 # the axis motion travels beside p as its own array (``motion_array``), of a rank per kind
 N_SINUSOIDS = 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 
@@ -107,14 +118,20 @@ N_SINUSOIDS = 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
     O_SPIN_LIFT_LAW,
     O_HOLD_FLUID,
     O_VOIDAGE,
-) = range(22)
-N_OPTIONS = 22
+    O_DISPERSION,
+    O_SEED,
+) = range(24)
+N_OPTIONS = 24
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
 DOMAIN_UNBOUNDED = 2
 CH_BASSET = 0
 CH_MICHAELIDES_ROIG = 1
+DISPERSION_OFF = 0
+DISPERSION_PIPE = 1
+DISPERSION_HOMOGENEOUS = 2
+_DISPERSION_CODES = {"off": DISPERSION_OFF, "pipe": DISPERSION_PIPE, "homogeneous": DISPERSION_HOMOGENEOUS}
 
 # force terms reported in the time series
 TERMS = (
@@ -135,10 +152,11 @@ N_TERMS = len(TERMS)
 N_STATE = 9
 N_STATE_SPIN = N_STATE + 3
 # an output sample: the translational state, the history force at that time (3), the angular
-# velocity (3, zero without rotation)
+# velocity (3, zero without rotation), the fluid velocity fluctuation seen (3, zero without it)
 S_HISTORY = N_STATE
 S_SPIN = N_STATE + 3
-N_SAMPLE = N_STATE + 6
+S_FLUCTUATION = N_STATE + 6
+N_SAMPLE = N_STATE + 9
 
 _DRAG_CODES = {"paper": DRAG_PAPER, "clift_gauvin": DRAG_CLIFT_GAUVIN, "stokes": DRAG_STOKES}
 _PROFILE_CODES = {"power_law": PROFILE_POWER_LAW, "poiseuille": PROFILE_POISEUILLE}
@@ -176,6 +194,27 @@ def contact_constants(case: Case) -> dict[str, float]:
         "ct": damping_from_restitution(case.contact.tangential_restitution, clipped),
         "damping_mass": mass,
     }
+
+
+def bulk_velocity(case: Case) -> float:
+    """The mean axial velocity over the pipe's section, (2/R^2) int_0^R u_z r dr (Gauss-Legendre
+    quadrature in r/R with the nodes clustered on the axis, where the smoothed cusp lies)."""
+    rs = case.riser
+    radius = rs.diameter / 2
+    x, w = np.polynomial.legendre.leggauss(64)
+    s = 0.5 * (x + 1.0)  # r/R = s^2: dr r = 2 s^3 R^2 ds
+    u = [
+        axial_profile(
+            _PROFILE_CODES[rs.profile],
+            rs.axial_velocity,
+            radius,
+            rs.profile_exponent,
+            rs.axis_smoothing,
+            radius * si * si,
+        )[0]
+        for si in s
+    ]
+    return float(np.sum(0.5 * w * np.asarray(u) * 4.0 * s**3))
 
 
 def history_table(case: Case) -> np.ndarray:
@@ -238,6 +277,12 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p[P_T_FLOOR] = 1e-12 * pt.density * pt.diameter**2 / (18.0 * fl.viscosity)
     p[P_VOIDAGE] = 1.0
     p[P_RHO_BUOY] = fl.density
+    fc = case.forces
+    if fc.turbulent_dispersion == "pipe":
+        p[P_USTAR] = friction_velocity(bulk_velocity(case), rs.diameter, nu, rs.roughness)
+    p[P_TURB_SIGMA] = fc.turbulence_intensity
+    p[P_TURB_T] = fc.turbulence_time_scale
+    p[P_DISP_STEP] = fc.dispersion_step
 
     o = np.zeros(N_OPTIONS, dtype=np.int64)
     o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]
@@ -263,6 +308,8 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     o[O_SPIN_LIFT] = case.forces.rotation and case.forces.spin_lift
     o[O_SPIN_LIFT_LAW] = SPIN_LIFT_LAWS[case.forces.spin_lift_law]
     o[O_HOLD_FLUID] = sv.contact_fluid_forces == "held"
+    o[O_DISPERSION] = _DISPERSION_CODES[fc.turbulent_dispersion]
+    o[O_SEED] = fc.dispersion_seed
     return p, o, motion_array(case.riser.motion)
 
 

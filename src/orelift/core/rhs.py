@@ -18,6 +18,7 @@ from orelift.core.params import (
     O_CH_LAW,
     O_CLIPPED,
     O_CONTACT,
+    O_DISPERSION,
     O_DRAG,
     O_DRAG_LAW,
     O_GRAVITY,
@@ -48,7 +49,11 @@ from orelift.core.params import (
     P_RHO_F,
     P_RHO_P,
     P_T_FLOOR,
+    P_UT_X,
+    P_UT_Y,
+    P_UT_Z,
     P_VOIDAGE,
+    S_FLUCTUATION,
     S_HISTORY,
     S_SPIN,
     T_ADDED_MASS,
@@ -108,6 +113,8 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     ux = uy = dx = dy = g = 0.0
     if fresh:
         ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
+        if o[O_DISPERSION]:  # the fluctuation seen enters the slip, not the fluid's acceleration
+            ux, uy, uz = ux + p[P_UT_X], uy + p[P_UT_Y], uz + p[P_UT_Z]
         r = math.hypot(dx, dy)
 
         # slip w = u - v and the fluid derivatives (docs/model.md §1)
@@ -277,6 +284,8 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
 def slip_and_rate(t, y, dydt, p, o, motion):
     """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (docs/model.md §1)."""
     ux, uy, uz, dx, dy, g, _, acx, acy = fluid(t, y, p, o, motion)
+    if o[O_DISPERSION]:
+        ux, uy, uz = ux + p[P_UT_X], uy + p[P_UT_Y], uz + p[P_UT_Z]
     w = np.empty(3)
     rate = np.empty(3)
     w[0], w[1], w[2] = ux - y[3], uy - y[4], uz - y[5]
@@ -290,7 +299,8 @@ def slip_and_rate(t, y, dydt, p, o, motion):
 def force_history(ts, samples, dashpot, p, o, motion):
     """Every force term (n, N_TERMS, 3) [N] at the output samples, for output; ``dashpot`` is the
     dashpot constant of the contact each sample lies in (NaN outside contacts: no contact force),
-    the history force the one recorded with each sample during the integration."""
+    the history force and the fluid fluctuation seen those recorded with each sample during the
+    integration."""
     n = ts.shape[0]
     out = np.zeros((n, N_TERMS, 3))
     n_state = N_STATE_SPIN if o[O_ROTATION] else N_STATE
@@ -305,6 +315,7 @@ def force_history(ts, samples, dashpot, p, o, motion):
         in_contact = not math.isnan(dashpot[i])
         if in_contact:
             p_contact[P_CN] = dashpot[i]
+        p_contact[P_UT_X : P_UT_Z + 1] = samples[i, S_FLUCTUATION : S_FLUCTUATION + 3]
         y[:N_STATE] = samples[i, :N_STATE]
         y[N_STATE:] = samples[i, S_SPIN : S_SPIN + n_state - N_STATE]
         force_terms(ts[i], y, p_contact, o_free, motion, in_contact, out[i], dydt, no_hist, hs)

@@ -17,6 +17,7 @@ from numba import prange
 from orelift._jit import kernel
 from orelift.core import status
 from orelift.core.contact_record import R_T_END
+from orelift.core.dispersion import next_interval, refresh, walk_start
 from orelift.core.geometry import axis, wall
 from orelift.core.integrator import (
     C_STEPS,
@@ -25,7 +26,7 @@ from orelift.core.integrator import (
     advance,
     start,
 )
-from orelift.core.params import P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
+from orelift.core.params import O_DISPERSION, P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
 from orelift.swarm.cluster import advance_cluster, open_pair_record, own_stepper_first_stage
 from orelift.swarm.neighbours import image_dz, neighbour_pairs
 from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
@@ -615,6 +616,20 @@ def first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist):
         own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
 
 
+@kernel(parallel=True)
+def walk_all(t, states, p_all, o, motion, walk):
+    """Every particle's random walk drawn over one shared interval from t, the shortest any of
+    them asks for (``orelift.core.dispersion``); returns the interval's end."""
+    n = states.shape[0]
+    wanted = np.empty(n)
+    for i in prange(n):
+        wanted[i] = next_interval(t, states[i], p_all[i], o, motion, walk[i])
+    dt = wanted.min()
+    for i in prange(n):
+        refresh(t, dt, states[i], p_all[i], o, motion, walk[i])
+    return t + dt
+
+
 @kernel
 def all_ok(codes):
     """Whether every group's status code is OK."""
@@ -657,9 +672,11 @@ def run_swarm(
     diagnostics,
     clock,
     resume,
+    walk,
 ):
     """Integrate the swarm from ``clock[0]`` (0, or with ``resume`` where a run stopped for room)
-    to ``t_end``. Row i of ``y0``, ``p_all``, ``samples``, ``events``, ``counters``, ``work``,
+    to ``t_end``. With turbulent dispersion each particle's random walk (row i of ``walk``, its
+    stream i) is drawn for all at once over intervals that end macro steps (``walk_all``). Row i of ``y0``, ``p_all``, ``samples``, ``events``, ``counters``, ``work``,
     ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
     ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
     partner of higher index. The macro step is at most ``macro_step`` and short enough that the
@@ -671,10 +688,15 @@ def run_swarm(
     (``unresolved_contacts``) puts the groups of its pair back (``orelift.swarm.rollback``) to be
     redone as one, its members held together, until none is left or none can be redone so. A
     macro step that fills a particle's contact records is put back whole and the run returns
-    EVENT_OVERFLOW with ``clock`` (the time, the next voidage update) set to go on from there once
+    EVENT_OVERFLOW with ``clock`` (the time, the next voidage update, the next walk) set to go on from there once
     the records have room. Returns (status code, time reached); any other failure of a particle
     stops the run."""
     n = y0.shape[0]
+    walking = o[O_DISPERSION] != 0
+    if walking and not resume:
+        for i in range(n):
+            walk_start(walk[i], i, o)
+        clock[2] = walk_all(0.0, y0, p_all, o, motion, walk)
     if not resume:
         start_all(y0, p_all, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
     open_from = np.zeros(n, dtype=np.int64)
@@ -691,10 +713,12 @@ def run_swarm(
     saved = np.empty((n, snapshot_width(work, terms, hs, hist, st, counters, events)))
     steps_before = np.empty(n, dtype=np.int64)
     alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members released from their group
-    t, t_voidage = clock[0], clock[1]  # the local voidage is held for swarm.macro_step
+    t, t_voidage, t_walk = clock[0], clock[1], clock[2]  # the local voidage is held for swarm.macro_step
     code = status.OK
     while t < t_end and code == status.OK:
         dt = t_end - t
+        if walking:
+            dt = min(dt, t_walk - t)
         candidates = pairs = np.zeros((0, 2), dtype=np.int64)
         touching = np.zeros(0, dtype=np.bool_)
         missed = 0
@@ -722,6 +746,8 @@ def run_swarm(
                 candidates, work, radii, length, pair_events, n_pair_events, open_from
             ).shape[0]
         t_next = t + dt if t + dt < t_end else t_end
+        if walking and t_walk - t_next <= 1e-12 * t_walk:  # the macro step ends the walk's interval
+            t_next = min(t_walk, t_end)
         pair_first_saved = pair_rows_first(open_from, n_pair_events)
         pair_saved = np.empty((pair_first_saved[n], pair_events.shape[2]))
         save_all(
@@ -890,6 +916,7 @@ def run_swarm(
         diagnostics[D_MISSED_CONTACTS] += missed
         diagnostics[D_REDONE_CONTACTS] += redone
         t = t_next
+        fresh = False  # the particles' values in p_all changed: their first stages afresh
         if n > 1 and (t >= t_end or (t >= t_voidage and (voidage_on or mixture_buoyancy))):
             for i in range(n):
                 y = work[i, 0]
@@ -914,6 +941,11 @@ def run_swarm(
                     mixture_buoyancy,
                     p_all,
                 )
-                first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist)  # with the new values
-    clock[0], clock[1] = t, t_voidage
+                fresh = True
+        if walking and t_walk <= t < t_end:
+            t_walk = walk_all(t, work[:, 0], p_all, o, motion, walk)
+            fresh = True
+        if fresh:
+            first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist)  # with the new values
+    clock[0], clock[1], clock[2] = t, t_voidage, t_walk
     return code, t

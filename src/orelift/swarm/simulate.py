@@ -13,6 +13,7 @@ import numba
 import numpy as np
 
 from orelift.config import Case
+from orelift.core.dispersion import N_WALK
 from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST
 from orelift.core.params import (
     GRAVITY,
@@ -139,7 +140,8 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
         ct.friction,
         ct.normal_force == "clipped",
     )
-    clock = np.array([0.0, macro])  # the time reached, the next update of the local voidage
+    clock = np.array([0.0, macro, 0.0])  # the time reached, the next update of the local voidage and walk
+    walk = np.zeros((n, N_WALK))  # the particles' random walks (forces.turbulent_dispersion)
     resume = False
     w0 = time.perf_counter()
     while True:
@@ -175,6 +177,7 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
             diagnostics,
             clock,
             resume,
+            walk,
         )
         if code != EVENT_OVERFLOW:
             break
