@@ -12,6 +12,7 @@ nav:
   - The model: model.md
   - Verification and validation: verification.md
   - The paper's studies: paper.md
+  - Turbulent dispersion: dispersion.md
   - Regime atlas: atlas.md
   - The whole riser (1-D): riser.md
   - Performance: performance.md

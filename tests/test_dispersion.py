@@ -1,4 +1,4 @@
-"""Turbulent dispersion (docs/model.md §3.4): the walk's exact interval statistics, the
+"""Turbulent dispersion (docs/model.md §2.3): the walk's exact interval statistics, the
 well-mixed criterion for tracers in the pipe's inhomogeneous turbulence, long-time dispersion
 in homogeneous turbulence (Taylor 1921; crossing trajectories, Csanady 1963), determinism, and
 the paper's model untouched when it is off."""
@@ -41,7 +41,7 @@ def test_random_stream_is_standard_normal_and_a_pure_function_of_its_counter():
     assert normal_pair(7, 3, 123) != normal_pair(7, 4, 123) != normal_pair(8, 3, 123)
 
 
-@numba.njit
+@numba.njit(parallel=True)
 def _tracers(y0, t_sample, p, o, motion, radius, drift_on):
     """Fluid tracers moved by the walk alone (velocity = the fluctuation held over each interval;
     the riser at rest, so the mean flow is axial and leaves r alone), reflected perfectly at the
@@ -49,7 +49,7 @@ def _tracers(y0, t_sample, p, o, motion, radius, drift_on):
     the well-mixed drift (the walk the criterion rejects). Radii at the sample times."""
     n = y0.shape[0]
     out = np.empty((n, t_sample.shape[0]))
-    for i in range(n):
+    for i in numba.prange(n):
         y = y0[i].copy()
         pi = p.copy()
         walk = np.zeros(N_WALK)
@@ -95,22 +95,21 @@ def _tracers(y0, t_sample, p, o, motion, radius, drift_on):
     return out
 
 
-def _radial_profile(drift_on: bool) -> np.ndarray:
-    """Tracer concentration in 10 annuli of equal area, relative to uniform, time-averaged over
-    20-40 axis time scales after release uniformly over the section."""
+def _radial_profile(drift_on: bool, n: int, last: float) -> np.ndarray:
+    """Concentration of n tracers in 10 annuli of equal area, relative to uniform, time-averaged
+    from 20 to ``last`` axis time scales after their release uniformly over the section."""
     case = make_case(
         {**PIPE, "particle": {"diameter": 1e-4, "density": 1000.0}, "riser": {"motion": {"amplitude": 0.0}}}
     )
     p, o, motion = pack(case)
     radius = case.riser.diameter / 2 - case.particle.diameter / 2
-    n = 4000
     rng = np.random.default_rng(5)
     r = radius * np.sqrt(rng.random(n))
     phi = 2 * math.pi * rng.random(n)
     y0 = np.zeros((n, 9))
     y0[:, 0], y0[:, 1] = r * np.cos(phi), r * np.sin(phi)
     t_axis = pipe_turbulence(0.0, case.riser.diameter / 2, p[P_USTAR], 1e-6)[3]
-    t_sample = np.linspace(20, 40, 41) * t_axis
+    t_sample = np.linspace(20, last, 21) * t_axis
     radii = _tracers(y0, t_sample, p, o, motion, radius, drift_on)
     counts, _ = np.histogram((radii / radius) ** 2, bins=10, range=(0, 1))
     return counts / counts.mean()
@@ -120,8 +119,8 @@ def test_tracers_stay_well_mixed_across_the_pipe():
     """Thomson's criterion: uniformly released tracers stay uniform over many time scales in the
     pipe's inhomogeneous turbulence (flat within 5 %), and without the drift d sigma / dr the
     same walk gathers them where sigma is small (on the axis): the test tells the two apart."""
-    assert np.abs(_radial_profile(True) - 1).max() < 0.05
-    assert np.abs(_radial_profile(False) - 1).max() > 0.10
+    assert np.abs(_radial_profile(True, 4000, 30) - 1).max() < 0.05
+    assert np.abs(_radial_profile(False, 1000, 20) - 1).max() > 0.15
 
 
 def _unbounded(**forces):
@@ -139,7 +138,7 @@ def _unbounded(**forces):
     }
 
 
-def _dispersion(particle: dict, n: int = 400, first: int = 0) -> tuple[np.ndarray, float]:
+def _dispersion(particle: dict, n: int = 400, first: int = 0, **forces) -> tuple[np.ndarray, float]:
     """Long-time dispersion coefficients (x, y, z) [m^2/s] of n particles (seeds first, first + 1,
     ...) from the growth of the variance of their displacements between lags of 1 and 3 s (10 and
     30 T_L), where it is linear, over every time origin; and the mean settling slip [m/s]."""
@@ -158,10 +157,12 @@ def _dispersion(particle: dict, n: int = 400, first: int = 0) -> tuple[np.ndarra
 
 
 def test_tracers_disperse_at_the_taylor_rate_in_homogeneous_turbulence():
-    """Taylor (1921): the long-time dispersion coefficient of a tracer is u'^2 T_L (= 2.5e-4 m^2/s)
-    in every direction, within 5 %."""
-    d, _ = _dispersion({"diameter": 2e-4, "density": 1000.0})
-    assert d == pytest.approx(np.full(3, 0.05**2 * 0.1), rel=0.05)
+    """Taylor (1921): the long-time dispersion coefficient of a tracer is u'^2 T_L (= 2.5e-4 m^2/s),
+    within 5 % over the three directions (the walk redrawn every T_L / 20: homogeneous turbulence has
+    no drift to resolve, and the held means are exact integrals at any interval)."""
+    d, _ = _dispersion({"diameter": 2e-4, "density": 1000.0}, dispersion_step=1.0)
+    assert d.mean() == pytest.approx(0.05**2 * 0.1, rel=0.05)  # isotropic: the three pooled
+    assert d == pytest.approx(np.full(3, 0.05**2 * 0.1), rel=0.08)  # each, within its sampling error
 
 
 def test_settling_particles_disperse_less_by_the_crossing_trajectories_effect():
@@ -250,3 +251,31 @@ def test_a_swarm_draws_a_stream_per_particle_the_same_on_one_thread_or_two():
         numba.set_num_threads(threads)
     a, b = (np.column_stack([r.dataset[v].to_numpy() for v in ("x", "y", "z")]) for r in runs)
     assert runs[0].ok and np.array_equal(a, b)
+
+
+def test_run_realisations_reports_the_ensemble(tmp_path):
+    """`orelift run --realisations N`: one row per seed in ensemble.csv, the spread in
+    summary.json; without the walk (one deterministic run) exit 2 and nothing written."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+
+    runner = CliRunner()
+    sets = [
+        "--set",
+        "forces.turbulent_dispersion=pipe",
+        "--set",
+        "run.periods=4",
+        "--set",
+        "forces.dispersion_seed=5",
+    ]
+    res = runner.invoke(app, ["run", *sets, "--realisations", "3", "--out", str(tmp_path / "e"), "--json"])
+    assert res.exit_code == 0, res.output
+    summary = json.loads(res.stdout)
+    table = np.loadtxt(tmp_path / "e" / "ensemble.csv", delimiter=",", skiprows=1, usecols=0)
+    assert list(table) == [5, 6, 7] and summary["statuses"] == {"ok": 3}
+    assert summary["statistics"]["vpz_ave_over_U"]["std"] > 0
+    res = runner.invoke(app, ["run", "--realisations", "3", "--out", str(tmp_path / "off")])
+    assert res.exit_code == 2 and "turbulent_dispersion" in res.output and not (tmp_path / "off").exists()

@@ -24,6 +24,7 @@ def test_every_example_is_tested():
         "tabulated_motion",
         "swarm_concentration",
         "riser_transients",
+        "turbulent_dispersion",
     }
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
@@ -95,3 +96,21 @@ def test_riser_transients(tmp_path):
     assert 25.0 < p["fall_back_at_the_top_m"] < 45.0  # 58 s at the settling speed, about 0.6 m/s
     assert max(s["mass_balance_relative_error"], p["mass_balance_relative_error"]) < 1e-12
     assert (tmp_path / "riser_stop_foot.png").stat().st_size > 10_000
+
+
+def test_turbulent_dispersion(tmp_path):
+    """The dispersion study on four S1 cases with two seeds: the deterministic run and every
+    realisation complete, the realisations differ, and the paper's collision case keeps touching
+    the wall."""
+    from orelift import studies
+
+    s1 = [c for g, c in studies.cases("S1") if g["f_star"] == 0.15 and g["a_star"] in (0.25, 0.5, 1.0, 2.0)]
+    res = example("turbulent_dispersion").main(tmp_path, seeds=2, periods=6.0, s1=s1)
+    cases, table = res["cases"].set_index("case"), res["s1"]
+    assert len(table) == 4 and (table["ok_on"] == 2).all() and (table["status_off"] != "failed").all()
+    assert (cases["vpz_ave_over_U_on_std"] > 0).all()
+    assert (
+        cases.loc["collision", "with_contact_on"] == 1.0
+        and cases.loc["collision", "collisions_per_period_off"] > 0
+    )
+    assert (tmp_path / "dispersion_s1.png").stat().st_size > 10_000

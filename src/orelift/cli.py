@@ -167,16 +167,26 @@ def run(
     out: Annotated[Path, typer.Option("--out", help="output folder")] = Path("orelift-out"),
     json_out: Annotated[bool, typer.Option("--json", help="print the summary as one JSON object")] = False,
     force: Annotated[bool, typer.Option("--force", help="overwrite results already in --out")] = False,
+    realisations: Annotated[
+        int | None,
+        typer.Option(
+            "--realisations",
+            help="with forces.turbulent_dispersion: run this many seeds (from forces.dispersion_seed) "
+            "and report the ensemble's mean and spread",
+        ),
+    ] = None,
     debug: DebugOpt = False,
 ):
     """Run one case: metrics table, result.nc, summary.json and a time-history figure in --out; a
     swarm (swarm.count or swarm.concentration above one particle): swarm.zarr, summary.json and
-    its figures."""
+    its figures; with --realisations, ensemble.csv (one row per seed) and summary.json."""
     from orelift.plotting import time_histories
     from orelift.result import write_atomic
     from orelift.simulate import simulate
 
     case = _case(config, set_, debug)
+    if realisations is not None:
+        return _run_ensemble(case, realisations, out, json_out, force, debug)
     if case.is_swarm:
         return _run_swarm(case, out, json_out, force, debug)
     target = out / "result.nc"
@@ -203,6 +213,49 @@ def run(
     else:
         _print_table(result, out)
     if not result.ok and result.status != "not_settled":
+        raise typer.Exit(1)
+
+
+def _run_ensemble(case, n: int, out: Path, json_out: bool, force: bool, debug: bool) -> None:
+    from orelift.ensemble import ENSEMBLE_METRICS, run_ensemble
+    from orelift.result import write_atomic
+
+    _refuse_earlier_results(out / "ensemble.csv", force, debug)
+    try:
+        ensemble = run_ensemble(case, n)
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    summary = ensemble.summary()
+    write_atomic(out / "ensemble.csv", lambda tmp: ensemble.table.to_csv(tmp, index=False))
+    write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
+    if json_out:
+        sys.stdout.write(json.dumps({k: v for k, v in summary.items() if k != "config"}) + "\n")
+    else:
+        console = Console()
+        console.print(
+            f"case: {_reduced_frequency(case)}, A/D = {case.a_star:.4g}, turbulent dispersion "
+            f"'{case.forces.turbulent_dispersion}': {n} realisations, statuses {summary['statuses']}"
+        )
+        table = Table(title=f"ensemble over the last {case.run.averaging_periods} periods")
+        for col, justify in (
+            ("metric", "left"),
+            ("mean", "right"),
+            ("std", "right"),
+            ("min", "right"),
+            ("max", "right"),
+        ):
+            table.add_column(col, justify=justify)  # type: ignore[arg-type]
+        for key in ENSEMBLE_METRICS:
+            s = summary["statistics"][key]
+            table.add_row(
+                METRIC_LABELS[key],
+                *("-" if s[c] is None else f"{s[c]:.5g}" for c in ("mean", "std", "min", "max")),
+            )
+        console.print(table)
+        console.print(
+            f"realisations with wall contact: {summary['with_contact']:.0%}; results in {out}/: ensemble.csv, summary.json"
+        )
+    if summary["statuses"].get("ok", 0) < n:
         raise typer.Exit(1)
 
 

@@ -240,7 +240,7 @@ class Forces(_Section):
     turbulent_dispersion: Literal["off", "pipe", "homogeneous"] = Field(
         "off",
         description="the fluid velocity fluctuation the particle sees, a continuous random walk "
-        "(docs/model.md §3.4): 'off' (the paper's time-mean flow), 'pipe' (the riser's own turbulence "
+        "(docs/model.md §2.3): 'off' (the paper's time-mean flow), 'pipe' (the riser's own turbulence "
         "from its friction velocity), 'homogeneous' (turbulence_intensity and turbulence_time_scale)",
     )
     turbulence_intensity: Positive = Field(
@@ -253,9 +253,10 @@ class Forces(_Section):
         0, description="seed of the random walk (each swarm particle draws its own stream from it) [-]"
     )
     dispersion_step: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = Field(
-        0.03,
-        description="the fluctuation is redrawn after this fraction of the longer of its own time "
-        "scale and the particle's response time (at most T_L) [-]",
+        0.5,
+        description="the fluctuation is redrawn after this fraction of the particle's response time "
+        "(at most T_L) where the particle filters the eddies, and a twentieth of it of their time "
+        "scale where it follows them [-]",
     )
 
 

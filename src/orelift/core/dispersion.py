@@ -1,4 +1,4 @@
-"""The continuous random walk of the fluid velocity a particle sees (docs/model.md §3.4).
+"""The continuous random walk of the fluid velocity a particle sees (docs/model.md §2.3).
 
 Each component i of the fluctuation is u'_i = sigma_i xi_i with xi_i the normalised Langevin
 process d xi_i = (d sigma_i / d x_i - xi_i / T_i) dt + sqrt(2 / T_i) dW_i: for Gaussian
@@ -9,11 +9,17 @@ mixed where sigma varies: Wilson, Legg & Thomson 1983). T_i is the time scale th
 the lateral xi towards the axis (Wilson & Flesch 1993).
 
 The integrator never sees the noise: the walk is drawn at refresh times t_k, and the fluid seen
-is held at sigma_i(t_k) times the mean of xi_i over [t_k, t_{k+1}] (drawn jointly with
-xi_i(t_{k+1}): ``ou_interval``), so that between refreshes the right-hand side is smooth and the
-adaptive step controls the particle's motion only. The interval is ``forces.dispersion_step``
-times the longer of the shortest T_i and the particle's response time (at most T_L), so it
-resolves whichever of the two the particle's motion follows.
+is held over [t_k, t_{k+1}] at sigma_i times the mean of xi_i over the interval (drawn jointly
+with xi_i(t_{k+1}): ``ou_interval``), so that between refreshes the right-hand side is smooth
+and the adaptive step controls the particle's motion only. sigma, its gradient and T are taken
+where the particle will be at the interval's middle (predicted from its velocity): second order,
+the well-mixed profile stays flat within 2 % with intervals of T / 20.
+
+The interval is ``forces.dispersion_step`` (c) times the particle's response time tau_p (at most
+T_L) where the particle is much slower than the eddies it sees, and c / 20 times their time
+scale T where it follows them: c max(T / 20, tau_p (tau_p / (tau_p + T))^2). A particle that
+filters the eddies needs its own response resolved (the held means being exact integrals, its
+velocity variance is within 2 % at c = 0.5), a tracer the walk's.
 """
 
 import math
@@ -124,8 +130,9 @@ def next_interval(t, y, p, o, motion, walk):
     mx, my, mz = walk[W_SLIP], walk[W_SLIP + 1], walk[W_SLIP + 2]
     sigma = math.sqrt((2.0 * s_lat * s_lat + s_ax * s_ax) / 3.0)
     tx, ty, tz = seen_time_scales(t_l, sigma, mx, my, mz)
-    tau = response_time(p, o, math.sqrt(mx * mx + my * my + mz * mz))
-    return p[P_DISP_STEP] * max(min(tx, ty, tz), min(tau, t_l))
+    tau = min(response_time(p, o, math.sqrt(mx * mx + my * my + mz * mz)), t_l)
+    t_seen = min(tx, ty, tz)
+    return p[P_DISP_STEP] * max(t_seen / 20.0, tau * (tau / (tau + t_seen)) ** 2)
 
 
 @kernel
@@ -133,7 +140,10 @@ def refresh(t, dt, y, p, o, motion, walk):
     """Draw the walk over [t, t + dt] from the particle's state (and the mean slip
     ``next_interval`` left): the held fluctuation into p[P_UT_X:P_UT_X + 3], xi at t + dt into
     ``walk``."""
-    dx, dy, r, s_lat, s_ax, ds_dr, t_l, _, _, _ = local_turbulence(t, y, p, o, motion)
+    mid = y[:6].copy()  # the turbulence at the interval's middle, where the particle will be
+    for i in range(3):
+        mid[i] += 0.5 * dt * y[3 + i]
+    dx, dy, r, s_lat, s_ax, ds_dr, t_l, _, _, _ = local_turbulence(t + 0.5 * dt, mid, p, o, motion)
     ex = ey = 0.0
     if r > 0.0:
         ex, ey = dx / r, dy / r
@@ -156,3 +166,12 @@ def refresh(t, dt, y, p, o, motion, walk):
     p[P_UT_X] = s_lat * mx
     p[P_UT_X + 1] = s_lat * my
     p[P_UT_X + 2] = s_ax * mz
+
+
+@kernel
+def walk_on(t, y, p, o, motion, walk):
+    """The walk drawn over its next interval from t (``next_interval``, ``refresh``); returns
+    the interval's end."""
+    dt = next_interval(t, y, p, o, motion, walk)
+    refresh(t, dt, y, p, o, motion, walk)
+    return t + dt

@@ -16,7 +16,7 @@ from orelift.core import contact_record as cr
 from orelift.core import status
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
-from orelift.core.dispersion import N_WALK, next_interval, refresh, walk_start
+from orelift.core.dispersion import N_WALK, walk_on, walk_start
 from orelift.core.dopri import C, dense, stage_state
 from orelift.core.geometry import wall
 from orelift.core.params import (
@@ -290,40 +290,21 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     )
     for c in range(counters.shape[0]):
         counters[c] = 0
-    if o[O_DISPERSION]:  # the walk held over intervals between which the stepper runs on
-        walk = np.zeros(N_WALK)
+    walk = np.zeros(N_WALK)  # the random walk of the fluid seen, held over intervals
+    t_next = t_end
+    if o[O_DISPERSION]:
         walk_start(walk, 0, o)
-        dt = next_interval(0.0, y0, p, o, motion, walk)
-        refresh(0.0, dt, y0, p, o, motion, walk)
-        start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
-        t_next = dt
-        while True:
-            advance(
-                min(t_next, t_end),
-                p,
-                o,
-                motion,
-                t_out,
-                samples,
-                events,
-                counters,
-                hist,
-                work,
-                k,
-                terms,
-                hs,
-                st,
-            )
-            t = st[ST_T]
-            if t >= t_end or st[ST_CODE] != status.OK:
-                break
-            dt = next_interval(t, work[0], p, o, motion, walk)
-            refresh(t, dt, work[0], p, o, motion, walk)
-            first_stage(t, p, o, motion, counters, hist, work, k, terms, hs, st)
-            t_next = t + dt
-    else:
-        start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
-        advance(t_end, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+        t_next = walk_on(0.0, y0, p, o, motion, walk)
+    start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    while True:  # one call of advance without the walk
+        advance(
+            min(t_next, t_end), p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st
+        )
+        t = st[ST_T]
+        if t >= t_end or st[ST_CODE] != status.OK:
+            break
+        t_next = walk_on(t, work[0], p, o, motion, walk)
+        first_stage(t, p, o, motion, counters, hist, work, k, terms, hs, st)
     code = int(st[ST_CODE])
     y_final[:] = work[1] if code == status.NON_FINITE or code == status.WALL_PENETRATION else work[0]
     return code, int(st[ST_N_EV]), st[ST_T]

@@ -1,4 +1,4 @@
-"""The pipe's turbulence as a particle sees it (docs/model.md §3.4): r.m.s. velocity profiles,
+"""The pipe's turbulence as a particle sees it (docs/model.md §2.3): r.m.s. velocity profiles,
 the Lagrangian integral time scale, the crossing-trajectories reduction, and the exact step of
 the Ornstein-Uhlenbeck process of the continuous random walk.
 
