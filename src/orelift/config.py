@@ -256,7 +256,8 @@ class Forces(_Section):
         0.5,
         description="the fluctuation is redrawn after this fraction of the particle's response time "
         "(at most T_L) where the particle filters the eddies, and a twentieth of it of their time "
-        "scale where it follows them [-]",
+        "scale where it follows them; smaller keeps more of a heavy particle's turbulent velocity "
+        "variance (85 % at 0.5, 97 % at 0.1) [-]",
     )
 
 
