@@ -304,7 +304,8 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
         if t >= t_end or st[ST_CODE] != status.OK:
             break
         t_next = walk_on(t, work[0], p, o, motion, walk)
-        first_stage(t, p, o, motion, counters, hist, work, k, terms, hs, st)
+        first_stage(t, p, o, motion, hist, work, k, terms, hs, st)
+        counters[C_RHS] += 1
     code = int(st[ST_CODE])
     y_final[:] = work[1] if code == status.NON_FINITE or code == status.WALL_PENETRATION else work[0]
     return code, int(st[ST_N_EV]), st[ST_T]
@@ -358,11 +359,11 @@ def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, ter
 
 
 @kernel
-def first_stage(t, p, o, motion, counters, hist, work, k, terms, hs, st):
+def first_stage(t, p, o, motion, hist, work, k, terms, hs, st):
     """The first stage k[0] = f(t, y), the fluid rows of ``terms`` and the step's contact load
-    afresh at the stepper's state, after ``p`` changed between calls of ``advance``."""
+    afresh at the stepper's state (with the wall contact it is in), after ``p`` changed between
+    calls of ``advance`` or a group handed the particle back."""
     force_terms(t, work[0], p, o, motion, st[ST_IN_PHASE] != 0.0, terms, k[0], hist, hs)
-    counters[C_RHS] += 1
     work[5, 0:3] = terms[T_CONTACT]
     st[ST_FLUID_AT_T] = 1.0
 

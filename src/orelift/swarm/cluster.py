@@ -26,7 +26,6 @@ from orelift.core.integrator import (
     E_T_HERTZ,
     ST_CODE,
     ST_D_CUR,
-    ST_FLUID_AT_T,
     ST_H,
     ST_H_CONTACT,
     ST_I_OUT,
@@ -36,6 +35,7 @@ from orelift.core.integrator import (
     ST_TOUCHING,
     advance,
     close_record,
+    first_stage,
     may_touch,
     open_record,
     sample,
@@ -962,14 +962,9 @@ def releasable_members(
 
 @kernel
 def own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist):
-    """Ready particle i's own stepper at t after a group handed it back: the first stage (its
-    derivative with the wall contact it is in) and the contact force at t."""
-    force_terms(
-        t, work[i, 0], p_all[i], o, motion, st[i, ST_IN_PHASE] != 0.0, terms[i], k[i, 0], hist[i], hs[i]
-    )
-    for c in range(3):
-        work[i, 5, c] = terms[i, T_CONTACT, c]
-    st[i, ST_FLUID_AT_T] = 1.0
+    """Ready particle i's own stepper at t after a group handed it back
+    (``orelift.core.integrator.first_stage`` on its rows)."""
+    first_stage(t, p_all[i], o, motion, hist[i], work[i], k[i], terms[i], hs[i], st[i])
 
 
 @kernel
