@@ -12,6 +12,7 @@ traceback); a numerical failure is a status in the output, with exit status 1.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import json
 import math
@@ -176,20 +177,40 @@ def run(
             "and report the ensemble's mean and spread",
         ),
     ] = None,
+    checkpoint_every: Annotated[
+        str | None,
+        typer.Option(
+            "--checkpoint-every",
+            help="a swarm run: write its state to --out every this many seconds of wall time (600, "
+            "600s) or periods of simulated time (5p), its samples so far into swarm.zarr",
+        ),
+    ] = None,
+    resume: Annotated[
+        Path | None,
+        typer.Option("--resume", help="continue the swarm run whose checkpoint is in this folder"),
+    ] = None,
     debug: DebugOpt = False,
 ):
     """Run one case: metrics table, result.nc, summary.json and a time-history figure in --out; a
     swarm (swarm.count or swarm.concentration above one particle): swarm.zarr, summary.json and
-    its figures; with --realisations, ensemble.csv (one row per seed) and summary.json."""
+    its figures, with a progress bar and, with --checkpoint-every, checkpoints that --resume goes
+    on from; with --realisations, ensemble.csv (one row per seed) and summary.json."""
     from orelift.plotting import time_histories
     from orelift.result import write_atomic
     from orelift.simulate import simulate
 
+    if resume is not None:  # the checkpoint has the case; one given must be it
+        given = _case(config, set_, debug) if config is not None or set_ else None
+        return _run_swarm(given, resume, json_out, force, debug, checkpoint_every, resuming=True)
     case = _case(config, set_, debug)
+    if checkpoint_every is not None and not case.is_swarm:
+        _fail(
+            "--checkpoint-every: checkpoints are for swarm runs (swarm.count or swarm.concentration)", debug
+        )
     if realisations is not None:
         return _run_ensemble(case, realisations, out, json_out, force, debug)
     if case.is_swarm:
-        return _run_swarm(case, out, json_out, force, debug)
+        return _run_swarm(case, out, json_out, force, debug, checkpoint_every)
     target = out / "result.nc"
     _refuse_earlier_results(target, force, debug)
     result = simulate(case)
@@ -260,18 +281,28 @@ def _run_ensemble(case, n: int, out: Path, json_out: bool, force: bool, debug: b
         raise typer.Exit(1)
 
 
-def _run_swarm(case, out: Path, json_out: bool, force: bool, debug: bool) -> None:
+def _run_swarm(
+    case, out: Path, json_out: bool, force: bool, debug: bool, every: str | None, resuming: bool = False
+) -> None:
     from orelift.result import write_atomic
-    from orelift.swarm import figures
-    from orelift.swarm.simulate import simulate_swarm
+    from orelift.swarm import checkpoint, figures
+    from orelift.swarm.simulate import SwarmRun
 
-    _refuse_earlier_results(out / "swarm.zarr", force, debug)
     try:
-        result = simulate_swarm(case)
+        period = checkpoint.parse_every(every) if every is not None else None
+        if resuming:
+            run, case = checkpoint.resume_run(out, case)
+        else:
+            _refuse_earlier_results(out / "swarm.zarr", force, debug)
+            run = SwarmRun.start(case)
     except ConfigError as exc:
         _fail(str(exc), debug)
+    with _swarm_progress(run, json_out) as progress:
+        checkpoint.run_checkpointed(out, run, case, period, progress)
+    result = run.finish()
     summary = result.summary()
     result.save(out / "swarm.zarr")
+    checkpoint.forget_checkpoint(out)
     write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
     pictures = [
         ("swarm_snapshot.png", figures.snapshot(result.dataset, case.riser.diameter / 2, case.swarm.length)),
@@ -292,6 +323,26 @@ def _run_swarm(case, out: Path, json_out: bool, force: bool, debug: bool) -> Non
         _print_swarm(result, out)
     if not result.ok:
         raise typer.Exit(1)
+
+
+@contextlib.contextmanager
+def _swarm_progress(run, json_out: bool):
+    """A progress bar on stderr (simulated time, periods, contacts, time left) for a swarm run,
+    yielding its update; none with --json or when stderr is not a terminal."""
+    if json_out or not err.is_terminal:
+        yield None
+        return
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    columns = (TextColumn("swarm"), BarColumn(), TextColumn("{task.fields[done]}"), TimeRemainingColumn())
+    with Progress(*columns, console=err, transient=True) as bar:
+        task = bar.add_task("swarm", total=run.case.duration, completed=run.t, done="")
+
+        def update(r) -> None:
+            done = f"t = {r.t:.4g} s, {r.t / r.case.period:.1f} periods, {r.contacts} contacts"
+            bar.update(task, completed=r.t, done=done)
+
+        yield update
 
 
 SWARM_LABELS = {

@@ -6,6 +6,7 @@ import functools
 import json
 import math
 import os
+import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -306,6 +307,30 @@ def json_ready(record: dict) -> dict:
             else (None if isinstance(v, float) and math.isnan(v) else v)
         )
     return out
+
+
+REPLACED = ".replaced"  # a folder's old version while ``replace_folder`` swaps the new one in
+
+
+def replace_folder(new: Path, path: Path) -> None:
+    """Put the folder ``new`` in the place of ``path``: the old one is renamed aside first, so that
+    a kill leaves the old or the new one whole (or, between the two renames, the old one aside,
+    which ``restore_folder`` puts back), then removed."""
+    aside = path.with_name("." + path.name + REPLACED)
+    if aside.exists():
+        shutil.rmtree(aside)
+    if path.exists():
+        path.rename(aside)
+    new.rename(path)
+    if aside.exists():
+        shutil.rmtree(aside)
+
+
+def restore_folder(path: Path) -> None:
+    """A folder that a kill left aside in ``replace_folder`` back in its place."""
+    aside = path.with_name("." + path.name + REPLACED)
+    if not path.exists() and aside.is_dir():
+        aside.rename(path)
 
 
 def write_atomic(path: Path, writer) -> None:

@@ -29,6 +29,8 @@ EXPLANATIONS = {
     "event_overflow": "more contacts than the event buffer holds",
     "not_settled": "the per-period metrics still drift over the averaging window (transient): "
     "run more periods",
+    "interrupted": "the run was stopped before its end (killed, or its machine went away): the store "
+    "holds the samples up to its last checkpoint; orelift run --resume OUT goes on from there",
     "outside_motion_table": "the particle left the elevation range of the modal motion's mode shapes "
     "(riser.motion.shapes): extend the shapes table",
 }

@@ -669,8 +669,10 @@ def run_swarm(
     walk,
     flow,
 ):
-    """Integrate the swarm from ``clock[0]`` (0, or with ``resume`` where a run stopped for room)
-    to ``t_end``. With turbulent dispersion each particle's random walk (row i of ``walk``, its
+    """Integrate the swarm from ``clock[0]`` (0, or with ``resume`` where a run stopped for room
+    or paused) to ``t_end``, pausing at the end of the first macro step that reaches ``clock[3]``
+    (a checkpoint: the macro steps are those of the run without the pause, which ``resume``
+    continues bit for bit). With turbulent dispersion each particle's random walk (row i of ``walk``, its
     stream i) is drawn for all at once over intervals that end macro steps (``walk_all``). Row i of ``y0``, ``p_all``, ``samples``, ``events``, ``counters``, ``work``,
     ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
     ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
@@ -980,5 +982,7 @@ def run_swarm(
             fresh = True
         if fresh and t < t_end:
             first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist)  # with the new values
+        if t >= clock[3]:
+            break
     clock[0], clock[1], clock[2] = t, t_voidage, t_walk
     return code, t

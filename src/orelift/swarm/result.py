@@ -24,7 +24,7 @@ from orelift.core import contact_record as cr
 from orelift.core import status
 from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START, ST_N_EV
 from orelift.core.params import S_SPIN, riser_motion
-from orelift.result import events_table, json_ready, motion_provenance
+from orelift.result import events_table, json_ready, motion_provenance, replace_folder
 from orelift.simulate import merge_contact_states
 from orelift.swarm import cluster as pc
 from orelift.swarm import section as sec
@@ -191,7 +191,8 @@ class SwarmResult:
     def save(self, path: str | Path) -> None:
         """A Zarr store: the trajectories at its root, the wall and pair contacts and the radial
         profile as groups, the summary as JSON in the root's attributes; written to a temporary
-        folder beside it and renamed into place (nothing half-written is left)."""
+        folder beside it and put in place of an earlier one (``orelift.result.replace_folder``: nothing
+        half-written is left)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
@@ -208,9 +209,7 @@ class SwarmResult:
                     xr.Dataset.from_dataframe(
                         table.reset_index(drop=True).rename_axis(name[:-1] if name.endswith("s") else "bin")
                     ).to_zarr(tmp, group=name, mode="a", consolidated=False)
-            if path.exists():
-                shutil.rmtree(path)
-            tmp.rename(path)
+            replace_folder(tmp, path)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise

@@ -8,13 +8,15 @@ is integrated by ``orelift.swarm.driver.run_swarm``. One particle gives the sing
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from orelift.config import Case
+from orelift.core import status
 from orelift.core.dispersion import N_WALK
-from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST
+from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST, ST_I_OUT, ST_N_EV
 from orelift.core.params import (
     GRAVITY,
     N_SAMPLE,
@@ -27,7 +29,6 @@ from orelift.core.params import (
     initial_state,
     pack,
 )
-from orelift.core.status import EVENT_OVERFLOW
 from orelift.physics.history import N_HS
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
 from orelift.simulate import output_times
@@ -102,114 +103,223 @@ def simulate_swarm(case: Case, positions=None, velocities=None) -> SwarmResult:
     contacts, ensemble metrics and status. ``positions`` (relative to the axis, z in [0, L)) and
     ``velocities`` (relative to the local fluid), (N, 3) each, replace the random placement at
     rest."""
-    if case.flow.control != "velocity":  # released at rest in the flow the flux gives at t = 0
-        d, _ = population(case)
-        section = np.pi * (case.riser.diameter / 2) ** 2 * case.swarm.length
-        case = flux_case(case, float(np.sum(np.pi / 6 * d**3)) / section)
-    cases, p_all, o, motion, y0 = prepare_particles(case, positions, velocities)
-    n = len(cases)
-    diameters = np.array([c.particle.diameter for c in cases])
-    sampled = case.model_copy(deep=True)
-    sampled.run.__dict__.update(samples_per_period=case.swarm.samples_per_period, output_step=None)
-    t_out, _ = output_times(sampled)
-    samples = np.full((n, len(t_out), N_SAMPLE), np.nan)
-    events = np.empty((n, swarm_event_capacity(case), N_EVENT_FIELDS))
-    pair_events = np.full((n, swarm_event_capacity(case), N_PAIR_FIELDS), np.nan)
-    n_pair = np.zeros(n, dtype=np.int64)
-    counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
-    work = np.zeros((n, 6, y0.shape[1]))  # N_STATE, or N_STATE_SPIN with spin
-    k = np.zeros((n, 7, y0.shape[1]))
-    terms = np.zeros((n, N_TERMS, 3))
-    hs = np.zeros((n, N_HS))
-    st = np.zeros((n, N_ST))
-    diagnostics = np.zeros(N_DIAGNOSTICS, dtype=np.int64)
-    hist = np.tile(
-        history_table(case), (n, 1, 1)
-    )  # each particle's own history modes (none without the force)
-    slab = fraction_slab(case, diameters)
-    voidage_on = o[O_VOIDAGE] != VOIDAGE_NONE
-    mixture = (
-        n > 1 and case.swarm.buoyancy == "mixture" and case.forces.gravity and case.flow.control == "velocity"
-    )
-    rho_solid = float(np.sum(p_all[:, P_RHO_P] * diameters**3) / np.sum(diameters**3))
-    if voidage_on or mixture:
-        eps = local_voidage(
-            y0[:, 2], np.pi / 6 * diameters**3, case.riser.diameter / 2, case.swarm.length, slab
+    run = SwarmRun.start(case, positions, velocities)
+    run.advance()
+    return run.finish()
+
+
+# the arrays of a run's state that ``run_swarm`` changes, in a checkpoint (``orelift.swarm.checkpoint``)
+STATE_ARRAYS = (
+    "p_all",
+    "events",
+    "pair_events",
+    "n_pair",
+    "counters",
+    "work",
+    "k",
+    "terms",
+    "hs",
+    "st",
+    "diagnostics",
+    "hist",
+    "clock",
+    "walk",
+)
+
+
+@dataclass
+class SwarmRun:
+    """A swarm run between two macro steps: the case, its particles and every array that
+    ``orelift.swarm.driver.run_swarm`` integrates (``STATE_ARRAYS``, the samples and the section's
+    ``flow``). ``advance`` goes on to a pause or the end, ``finish`` makes the result."""
+
+    case: Case
+    cases: list[Case]
+    diameters: np.ndarray
+    p_all: np.ndarray
+    o: np.ndarray
+    motion: np.ndarray
+    y0: np.ndarray
+    t_out: np.ndarray
+    samples: np.ndarray
+    events: np.ndarray
+    pair_events: np.ndarray
+    n_pair: np.ndarray
+    counters: np.ndarray
+    work: np.ndarray
+    k: np.ndarray
+    terms: np.ndarray
+    hs: np.ndarray
+    st: np.ndarray
+    diagnostics: np.ndarray
+    hist: np.ndarray
+    clock: np.ndarray  # the time reached, the next voidage update, the next walk, the pause
+    walk: np.ndarray
+    flow: tuple
+    material: np.ndarray
+    slab: float
+    voidage_on: bool
+    mixture: bool
+    macro: float
+    started: bool = False  # run_swarm has set the steppers up (it resumes from then on)
+    code: int = 0
+    wall: float = 0.0  # integration wall time [s]
+
+    @classmethod
+    def start(cls, case: Case, positions=None, velocities=None) -> SwarmRun:
+        """The run of ``case`` at t = 0 (``simulate_swarm``'s arguments)."""
+        if case.flow.control != "velocity":  # released at rest in the flow the flux gives at t = 0
+            d, _ = population(case)
+            section = np.pi * (case.riser.diameter / 2) ** 2 * case.swarm.length
+            case = flux_case(case, float(np.sum(np.pi / 6 * d**3)) / section)
+        cases, p_all, o, motion, y0 = prepare_particles(case, positions, velocities)
+        n = len(cases)
+        diameters = np.array([c.particle.diameter for c in cases])
+        sampled = case.model_copy(deep=True)
+        sampled.run.__dict__.update(samples_per_period=case.swarm.samples_per_period, output_step=None)
+        t_out, _ = output_times(sampled)
+        slab = fraction_slab(case, diameters)
+        voidage_on = o[O_VOIDAGE] != VOIDAGE_NONE
+        mixture = (
+            n > 1
+            and case.swarm.buoyancy == "mixture"
+            and case.forces.gravity
+            and case.flow.control == "velocity"
         )
-        set_voidage(eps, rho_solid, voidage_on, mixture, p_all)
-    macro = case.swarm.macro_step or case.period / 50.0
-    pt, ct = case.particle, case.contact
-    material = pair_material(
-        pt.youngs_modulus,
-        pt.poisson_ratio,
-        ct.restitution,
-        ct.tangential_restitution,
-        ct.friction,
-        ct.normal_force == "clipped",
-    )
-    clock = np.array([0.0, macro, 0.0])  # the time reached, the next update of the local voidage and walk
-    walk = np.zeros((n, N_WALK))  # the particles' random walks (forces.turbulent_dispersion)
-    flow = flow_arrays(case, n, len(t_out), rho_solid, slab)  # the two-way coupled section (flow.control)
-    resume = False
-    w0 = time.perf_counter()
-    while True:
-        code, t_final = run_swarm(
-            y0,
-            case.duration,
-            macro,
-            case.swarm.skin,
-            case.swarm.max_group,
-            diameters / 2,
-            p_all,
-            o,
-            motion,
-            t_out,
-            samples,
-            events,
-            counters,
-            work,
-            k,
-            terms,
-            hs,
-            st,
-            pair_events,
-            n_pair,
-            material,
-            case.swarm.length,
-            case.riser.diameter / 2,
-            hist,
-            slab,
-            voidage_on,
-            mixture,
-            numba.get_num_threads(),
-            diagnostics,
-            clock,
-            resume,
-            walk,
-            flow,
+        rho_solid = float(np.sum(p_all[:, P_RHO_P] * diameters**3) / np.sum(diameters**3))
+        if voidage_on or mixture:
+            eps = local_voidage(
+                y0[:, 2], np.pi / 6 * diameters**3, case.riser.diameter / 2, case.swarm.length, slab
+            )
+            set_voidage(eps, rho_solid, voidage_on, mixture, p_all)
+        macro = case.swarm.macro_step or case.period / 50.0
+        pt, ct = case.particle, case.contact
+        capacity = swarm_event_capacity(case)
+        return cls(
+            case=case,
+            cases=cases,
+            diameters=diameters,
+            p_all=p_all,
+            o=o,
+            motion=motion,
+            y0=y0,
+            t_out=t_out,
+            samples=np.full((n, len(t_out), N_SAMPLE), np.nan),
+            events=np.empty((n, capacity, N_EVENT_FIELDS)),
+            pair_events=np.full((n, capacity, N_PAIR_FIELDS), np.nan),
+            n_pair=np.zeros(n, dtype=np.int64),
+            counters=np.zeros((n, N_COUNTERS), dtype=np.int64),
+            work=np.zeros((n, 6, y0.shape[1])),  # N_STATE, or N_STATE_SPIN with spin
+            k=np.zeros((n, 7, y0.shape[1])),
+            terms=np.zeros((n, N_TERMS, 3)),
+            hs=np.zeros((n, N_HS)),
+            st=np.zeros((n, N_ST)),
+            diagnostics=np.zeros(N_DIAGNOSTICS, dtype=np.int64),
+            hist=np.tile(history_table(case), (n, 1, 1)),  # each particle's own history modes
+            clock=np.array([0.0, macro, 0.0, np.inf]),
+            walk=np.zeros((n, N_WALK)),  # the particles' random walks (forces.turbulent_dispersion)
+            flow=flow_arrays(case, n, len(t_out), rho_solid, slab),  # the two-way coupled section
+            material=pair_material(
+                pt.youngs_modulus,
+                pt.poisson_ratio,
+                ct.restitution,
+                ct.tangential_restitution,
+                ct.friction,
+                ct.normal_force == "clipped",
+            ),
+            slab=slab,
+            voidage_on=voidage_on,
+            mixture=mixture,
+            macro=macro,
         )
-        if code != EVENT_OVERFLOW:
-            break
-        # a macro step filled a particle's contact records: it was put back, the records get room
-        events, pair_events = doubled(events, 0.0), doubled(pair_events, np.nan)
-        resume = True
-    wall = time.perf_counter() - w0
-    return finish_swarm(
-        case,
-        cases,
-        int(code),
-        float(t_final),
-        t_out,
-        samples,
-        events,
-        st,
-        pair_events,
-        n_pair,
-        counters,
-        diagnostics,
-        wall,
-        flow,
-    )
+
+    @property
+    def t(self) -> float:
+        """The time reached [s]."""
+        return float(self.clock[0])
+
+    @property
+    def done(self) -> bool:
+        """Whether the run reached its end or stopped at a failure."""
+        return self.code != status.OK or self.t >= self.case.duration
+
+    @property
+    def samples_done(self) -> int:
+        """How many output times every particle has been sampled at."""
+        return int(self.st[:, ST_I_OUT].min())
+
+    @property
+    def contacts(self) -> int:
+        """The wall and pair contact records so far."""
+        return int(self.st[:, ST_N_EV].sum() + self.n_pair.sum())
+
+    def advance(self, t_pause: float = np.inf) -> None:
+        """Integrate on to the end of the first macro step that reaches ``t_pause`` (or to the end,
+        or a failure): the macro steps are those of the run without pauses."""
+        self.clock[3] = t_pause
+        w0 = time.perf_counter()
+        while True:
+            code, _ = run_swarm(
+                self.y0,
+                self.case.duration,
+                self.macro,
+                self.case.swarm.skin,
+                self.case.swarm.max_group,
+                self.diameters / 2,
+                self.p_all,
+                self.o,
+                self.motion,
+                self.t_out,
+                self.samples,
+                self.events,
+                self.counters,
+                self.work,
+                self.k,
+                self.terms,
+                self.hs,
+                self.st,
+                self.pair_events,
+                self.n_pair,
+                self.material,
+                self.case.swarm.length,
+                self.case.riser.diameter / 2,
+                self.hist,
+                self.slab,
+                self.voidage_on,
+                self.mixture,
+                numba.get_num_threads(),
+                self.diagnostics,
+                self.clock,
+                self.started,
+                self.walk,
+                self.flow,
+            )
+            self.started = True
+            if code != status.EVENT_OVERFLOW:
+                break
+            # a macro step filled a particle's contact records: it was put back, the records get room
+            self.events, self.pair_events = doubled(self.events, 0.0), doubled(self.pair_events, np.nan)
+        self.code = int(code)
+        self.wall += time.perf_counter() - w0
+
+    def finish(self) -> SwarmResult:
+        """The result of the run as far as it went."""
+        return finish_swarm(
+            self.case,
+            self.cases,
+            self.code,
+            self.t,
+            self.t_out,
+            self.samples,
+            self.events,
+            self.st,
+            self.pair_events,
+            self.n_pair,
+            self.counters,
+            self.diagnostics,
+            self.wall,
+            self.flow,
+        )
 
 
 def swarm_event_capacity(case: Case) -> int:

@@ -1,0 +1,283 @@
+"""Swarm runs that pause, checkpoint and resume (orelift.swarm.checkpoint): the resumed run is the
+run that was never stopped, bit for bit, and its store opens at every moment."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+from orelift.config import ConfigError, load_case
+from orelift.stores import open_result
+from orelift.swarm import checkpoint
+from orelift.swarm.simulate import SwarmRun, simulate_swarm
+
+COLLIDING = {  # wall and pair contacts in one period
+    "riser.motion.frequency": 1.5,
+    "riser.motion.amplitude": 0.1,
+    "swarm.count": 40,
+    "swarm.length": 0.3,
+    "run.periods": 1,
+}
+CASES = {
+    "colliding": COLLIDING,
+    "random walk": COLLIDING | {"forces.turbulent_dispersion": "pipe"},
+    "flux": COLLIDING | {"flow.control": "flux", "flow.flux": 1.0, "run.periods": 2},
+}
+
+
+def assert_same_run(a, b):
+    """Trajectories, contact tables, metrics and step counts equal bit for bit."""
+    assert a.status == b.status == "ok"
+    for name, var in a.dataset.data_vars.items():
+        assert np.array_equal(var.to_numpy(), b.dataset[name].to_numpy(), equal_nan=True), name
+    pd.testing.assert_frame_equal(a.wall_contacts, b.wall_contacts, check_exact=True)
+    pd.testing.assert_frame_equal(a.pair_contacts, b.pair_contacts, check_exact=True)
+    assert json.dumps(a.metrics, default=str) == json.dumps(b.metrics, default=str)
+    for key in ("particle_steps", "rhs_evaluations", "macro_steps", "wall_contacts", "pair_contacts"):
+        assert a.timing[key] == b.timing[key], key
+
+
+@pytest.fixture(scope="module")
+def uninterrupted():
+    return {name: simulate_swarm(load_case(None, sets)) for name, sets in CASES.items()}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_a_run_paused_anywhere_is_the_run_without_pauses(name, uninterrupted):
+    """Pauses at random times end macro steps where the run without them ends them."""
+    run = SwarmRun.start(load_case(None, CASES[name]))
+    rng = np.random.default_rng(7)
+    pauses = np.sort(rng.uniform(0.0, run.case.duration, 9))
+    for t in pauses:
+        run.advance(t)
+        assert run.t >= t or run.done
+    run.advance()
+    assert run.done
+    result = run.finish()
+    assert_same_run(uninterrupted[name], result)
+    assert result.timing["pair_contacts"] > 0 and result.timing["wall_contacts"] > 0
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_a_run_resumed_from_its_checkpoint_is_the_run(tmp_path, name, uninterrupted):
+    """Checkpoints every tenth of a period; the run is dropped after its third and resumed from
+    the folder (state from the checkpoint, samples from the store): the same result."""
+    case = load_case(None, CASES[name])
+    run = SwarmRun.start(case)
+    seen = []
+
+    def stop_after_three(r):
+        if len(seen) == 3:
+            raise KeyboardInterrupt
+        if (tmp_path / checkpoint.CHECKPOINT).exists():
+            stamp = (tmp_path / checkpoint.CHECKPOINT).stat().st_mtime_ns
+            if not seen or seen[-1] != stamp:
+                seen.append(stamp)
+
+    with pytest.raises(KeyboardInterrupt):
+        checkpoint.run_checkpointed(tmp_path, run, case, ("p", 0.1), stop_after_three)
+    kind, ds, summary = open_result(tmp_path / "swarm.zarr")
+    assert kind == "swarm" and summary["status"] == "interrupted"
+    written = summary["samples_written"]
+    assert 0 < written < ds.sizes["time"]
+    assert np.isfinite(ds["x"][:, :written]).all() and np.isnan(ds["x"][:, written:]).all()
+    resumed, started = checkpoint.resume_run(tmp_path)
+    assert started == case and resumed.t < case.duration
+    checkpoint.run_checkpointed(tmp_path, resumed, started, ("p", 0.1))
+    assert_same_run(uninterrupted[name], resumed.finish())
+
+
+def test_a_checkpoint_of_another_case_or_version_is_refused(tmp_path, monkeypatch):
+    case = load_case(None, COLLIDING)
+    run = SwarmRun.start(case)
+    with pytest.raises(KeyboardInterrupt):
+        checkpoint.run_checkpointed(
+            tmp_path, run, case, ("p", 0.2), lambda r: (tmp_path / "checkpoint.npz").exists() and stop()
+        )
+    with pytest.raises(ConfigError, match="another case"):
+        checkpoint.resume_run(tmp_path, load_case(None, COLLIDING | {"swarm.count": 41}))
+    monkeypatch.setattr(checkpoint, "__version__", "0.0.1")
+    with pytest.raises(ConfigError, match="written by orelift"):
+        checkpoint.resume_run(tmp_path)
+
+
+def stop():
+    raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [("600", ("s", 600.0)), ("90s", ("s", 90.0)), ("5p", ("p", 5.0)), ("0.5periods", ("p", 0.5))],
+)
+def test_checkpoint_every_reads_seconds_or_periods(text, expected):
+    assert checkpoint.parse_every(text) == expected
+
+
+@pytest.mark.parametrize("text", ["0", "-3p", "abc", "inf", "5 minutes"])
+def test_checkpoint_every_refuses_what_is_neither(text):
+    with pytest.raises(ConfigError, match="--checkpoint-every"):
+        checkpoint.parse_every(text)
+
+
+def test_missing_or_corrupt_checkpoints_are_named(tmp_path):
+    with pytest.raises(ConfigError, match="no checkpoint there"):
+        checkpoint.resume_run(tmp_path)
+    (tmp_path / checkpoint.CHECKPOINT).write_bytes(b"not a checkpoint")
+    with pytest.raises(ConfigError, match="not a readable checkpoint"):
+        checkpoint.resume_run(tmp_path)
+
+
+def test_the_interrupted_store_is_a_swarm_store(tmp_path):
+    """xarray opens the store of a run stopped after its first checkpoint."""
+    case = load_case(None, COLLIDING)
+    run = SwarmRun.start(case)
+    with pytest.raises(KeyboardInterrupt):
+        checkpoint.run_checkpointed(
+            tmp_path, run, case, ("p", 0.3), lambda r: (tmp_path / "checkpoint.npz").exists() and stop()
+        )
+    ds = xr.open_zarr(tmp_path / "swarm.zarr", consolidated=False)
+    assert json.loads(ds.attrs["summary_json"])["status"] == "interrupted"
+    assert ds.sizes["particle"] == 40
+
+
+# a CLI run with a fault: killed (SIGKILL) halfway through writing its k-th checkpoint, or right
+# after the k-th array write into its store, or (``none``) whenever the test kills it
+LAUNCH = r"""
+import os, signal, sys
+fault, k = sys.argv[1], int(sys.argv[2])
+calls = [0]
+def die():
+    os.kill(os.getpid(), signal.SIGKILL)
+if fault == "checkpoint":
+    from orelift.swarm import checkpoint
+    real = checkpoint.write_atomic
+    def half_written(path, writer):
+        calls[0] += 1
+        if calls[0] < k:
+            return real(path, writer)
+        def torn(tmp):
+            writer(tmp)
+            data = open(tmp, "rb").read()
+            open(tmp, "wb").write(data[: len(data) // 2])
+            die()
+        real(path, torn)
+    checkpoint.write_atomic = half_written
+elif fault == "samples":
+    import zarr
+    real_set = zarr.Array.__setitem__
+    def set_then_die(self, selection, value):
+        calls[0] += 1
+        real_set(self, selection, value)
+        if calls[0] == k:
+            die()
+    zarr.Array.__setitem__ = set_then_die
+from orelift.cli import main
+sys.argv = ["orelift", *sys.argv[3:]]
+main()
+"""
+LONG = COLLIDING | {"run.periods": 4}
+
+
+def launch(fault, k, *args, threads=2):
+    import os
+    import subprocess
+    import sys
+
+    env = os.environ | {"NUMBA_NUM_THREADS": str(threads)}
+    return subprocess.Popen(
+        [sys.executable, "-c", LAUNCH, fault, str(k), *args],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def assert_store_opens(store):
+    """The store, if there is one yet, opens and its samples load."""
+    if store.exists():
+        kind, ds, summary = open_result(store)
+        assert kind == "swarm" and summary["status"] in ("interrupted", "ok")
+        ds["x"].load()
+
+
+def test_a_run_killed_at_any_moment_resumes_to_the_uninterrupted_result(tmp_path):
+    """SIGKILL halfway through a checkpoint's write, in the middle of the samples' write into the
+    store (the resumed run on one thread), and at a random moment between checkpoints: after each
+    the store opens, and the last --resume ends (exit 0) with the result of the run that was never
+    stopped, bit for bit."""
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    sets = [a for key, value in LONG.items() for a in ("--set", f"{key}={value}")]
+    every = ["--checkpoint-every", "0.25p"]
+    resume = ["run", "--resume", str(out), *every]
+    first = launch("checkpoint", 3, "run", *sets, "--out", str(out), *every)
+    assert first.wait(timeout=600) == -signal.SIGKILL, first.stderr.read()
+    assert_store_opens(out / "swarm.zarr")
+    second = launch("samples", 11, *resume, threads=1)
+    assert second.wait(timeout=600) == -signal.SIGKILL, second.stderr.read()
+    assert_store_opens(out / "swarm.zarr")
+    third = launch("none", 0, *resume)
+    stamp = (out / "checkpoint.npz").stat().st_mtime_ns
+    while (out / "checkpoint.npz").stat().st_mtime_ns == stamp and third.poll() is None:
+        time.sleep(0.02)
+    time.sleep(np.random.default_rng().uniform(0.0, 0.3))
+    third.kill()
+    third.wait(timeout=60)
+    assert_store_opens(out / "swarm.zarr")
+    last = launch("none", 0, *resume)
+    assert last.wait(timeout=600) == 0, last.stderr.read()
+    assert not (out / "checkpoint.npz").exists()
+
+    reference = simulate_swarm(load_case(None, LONG))
+    kind, ds, summary = open_result(out / "swarm.zarr")
+    assert summary["status"] == "ok"
+    for name in ("x", "y", "z", "vx", "vy", "vz", "steps"):
+        assert np.array_equal(ds[name].to_numpy(), reference.dataset[name].to_numpy()), name
+    for group, table in (
+        ("wall_contacts", reference.wall_contacts),
+        ("pair_contacts", reference.pair_contacts),
+    ):
+        stored = xr.open_zarr(out / "swarm.zarr", group=group, consolidated=False)
+        for column in table.columns:
+            assert np.array_equal(stored[column].to_numpy(), table[column].to_numpy(), equal_nan=True)
+    assert json.dumps(summary["metrics"]) == json.dumps(reference.summary()["metrics"])
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--set", "swarm.count=4", "--checkpoint-every", "soon"], "--checkpoint-every 'soon'"),
+        (["--checkpoint-every", "5p"], "checkpoints are for swarm runs"),
+        (["--resume", "{tmp}"], "no checkpoint there"),
+        (["--resume", "{tmp}/missing"], "no checkpoint there"),
+    ],
+)
+def test_bad_checkpoint_options_exit_2_with_the_rule(tmp_path, args, words):
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    res = CliRunner().invoke(app, ["run", *args, "--out", str(tmp_path / "out")])
+    assert res.exit_code == 2 and words in " ".join(res.output.split()), res.output
+    assert "Traceback" not in res.output
+
+
+def test_resume_refuses_another_case_from_the_command_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from orelift.cli import app
+
+    case = load_case(None, COLLIDING)
+    run = SwarmRun.start(case)
+    with pytest.raises(KeyboardInterrupt):
+        checkpoint.run_checkpointed(
+            tmp_path, run, case, ("p", 0.2), lambda r: (tmp_path / "checkpoint.npz").exists() and stop()
+        )
+    res = CliRunner().invoke(app, ["run", "--set", "swarm.count=41", "--resume", str(tmp_path)])
+    assert res.exit_code == 2 and "another case" in res.output
