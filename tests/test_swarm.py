@@ -535,3 +535,29 @@ def test_a_chain_of_contacts_across_groups_is_redone_until_none_is_left():
     vz = res.dataset["vz"].to_numpy()
     assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * vz[:, 0].sum()  # equal masses
     assert np.all(np.diff(res.dataset["z"].to_numpy()[:, -1]) > D_P)  # still in their order, none overlapping
+
+
+def test_two_spheres_mirrored_about_the_plane_of_motion_stay_mirror_images():
+    """Released at (0.02, +-0.009, 0.1) m at rest in the collision case, the two spheres touch each
+    other and the wall (at the same instants) and stay exact mirror images in y (this case once
+    ended non_finite, with one sphere's wall contact inside the pair's group)."""
+    case = load_case(
+        None,
+        {
+            "swarm.count": 2,
+            "riser.motion.frequency": 1.5,
+            "run.periods": 1,
+            "swarm.length": 0.5,
+            "swarm.voidage_drag": "none",
+            "swarm.buoyancy": "fluid",
+        },
+    )
+    res = simulate_swarm(case, positions=[[0.02, 0.009, 0.1], [0.02, -0.009, 0.1]])
+    assert res.ok and len(res.pair_contacts) >= 3 and len(res.wall_contacts) >= 4
+    ds = res.dataset
+    assert np.array_equal(ds["x"][0], ds["x"][1]) and np.array_equal(ds["z"][0], ds["z"][1])
+    assert np.array_equal(ds["y"][0], -ds["y"][1])
+    walls = res.wall_contacts
+    assert np.array_equal(
+        walls[walls["particle"] == 0]["t_start"].to_numpy(), walls[walls["particle"] == 1]["t_start"].to_numpy()
+    )
