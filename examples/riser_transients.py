@@ -7,6 +7,11 @@ and particle (d = 15 mm, 2000 kg/m^3) lifting 4 t/h at j_m = 2 m/s, closed by Ri
     the packed bed on the foot, the time until the delivered flow is back.
 
     python examples/riser_transients.py [--out riser-study] [--length 2000] [--duration 3600]
+        [--closure-table closure.nc]
+
+With --closure-table (closure (b): the two-way coupled section's table, ``orelift closure-table``
+of the sweep examples/section_closure.toml) the surge is run again on it without vibration and
+with the paper's reference vibration (A = 0.1 m).
 
 Writes the tables, riser_surge_*.png and riser_stop_*.png into --out and prints the numbers.
 """
@@ -41,8 +46,9 @@ def recovery_time(ds, after: float, target: float, tol: float = 0.05) -> float:
     return float(t[off[-1] + 1] - after) if len(off) and off[-1] + 1 < len(t) else float("nan")
 
 
-def surge(out: Path, length: float, duration: float, start: float) -> dict:
-    base = {"pipe.length": length, "run.duration": duration, "run.output_interval": 5.0}
+def surge(out: Path, length: float, duration: float, start: float, closure=None, tag: str = "") -> dict:
+    """The feed surge, on Richardson-Zaki or on the spec keys ``closure``; figures named with ``tag``."""
+    base = {"pipe.length": length, "run.duration": duration, "run.output_interval": 5.0, **(closure or {})}
     spec = load_spec(
         None, {**base, "feed.file": table(out / "surge_feed.csv", "rate", FEED, 2 * FEED, duration, start)}
     )
@@ -56,9 +62,9 @@ def surge(out: Path, length: float, duration: float, start: float) -> dict:
     f = lambda x: float(drift_flux(closure, x, PUMP))
     rh = (f(c_peak_in) - f(c0)) / (c_peak_in - c0)
     fig = figures.concentration_map(ds, "feed surge: 4 to 8 t/h for 60 s")
-    fig.savefig(out / "riser_surge_concentration.png", dpi=110)
+    fig.savefig(out / f"riser_surge{tag}_concentration.png", dpi=110)
     figures.delivery(ds, "feed surge: delivered solids and pump pressure").savefig(
-        out / "riser_surge_delivery.png", dpi=110
+        out / f"riser_surge{tag}_delivery.png", dpi=110
     )
     p = ds["pump_pressure"].values
     return {
@@ -126,10 +132,18 @@ def stop(out: Path, length: float, duration: float, start: float) -> dict:
     }
 
 
-def main(out: Path, length: float = 2000.0, duration: float = 3600.0, start: float = 600.0) -> dict:
-    """Both transients, ``start`` s into a run of ``duration`` s in a riser ``length`` m long."""
+def main(
+    out: Path, length: float = 2000.0, duration: float = 3600.0, start: float = 600.0, closure_table=None
+) -> dict:
+    """Both transients, ``start`` s into a run of ``duration`` s in a riser ``length`` m long; with
+    ``closure_table``, the surge on the section's table without and with vibration too."""
     out.mkdir(parents=True, exist_ok=True)
     results = {"surge": surge(out, length, duration, start), "stop": stop(out, length, duration, start)}
+    if closure_table is not None:
+        for amplitude, tag in ((0.0, "_table_still"), (0.1, "_table_vibrating")):
+            keys = {"closure.kind": "table", "closure.table": str(closure_table)}
+            keys["closure.vibration_amplitude"] = amplitude
+            results[f"surge{tag}"] = surge(out, length, duration, start, keys, tag)
     (out / "riser_study.json").write_text(json.dumps(results, indent=2))
     return results
 
@@ -139,5 +153,6 @@ if __name__ == "__main__":
     ap.add_argument("--out", type=Path, default=Path("riser-study"))
     ap.add_argument("--length", type=float, default=2000.0)
     ap.add_argument("--duration", type=float, default=3600.0)
+    ap.add_argument("--closure-table", type=Path, default=None)
     args = ap.parse_args()
-    print(json.dumps(main(args.out, args.length, args.duration), indent=2))
+    print(json.dumps(main(args.out, args.length, args.duration, closure_table=args.closure_table), indent=2))

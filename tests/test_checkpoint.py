@@ -83,8 +83,8 @@ def test_a_run_resumed_from_its_checkpoint_is_the_run(tmp_path, name, uninterrup
     written = summary["samples_written"]
     assert 0 < written < ds.sizes["time"]
     assert np.isfinite(ds["x"][:, :written]).all() and np.isnan(ds["x"][:, written:]).all()
-    resumed, started = checkpoint.resume_run(tmp_path)
-    assert started == case and resumed.t < case.duration
+    resumed, started, every = checkpoint.resume_run(tmp_path)
+    assert started == case and resumed.t < case.duration and every == ("p", 0.1)
     checkpoint.run_checkpointed(tmp_path, resumed, started, ("p", 0.1))
     assert_same_run(uninterrupted[name], resumed.finish())
 
@@ -214,7 +214,7 @@ def test_a_run_killed_at_any_moment_resumes_to_the_uninterrupted_result(tmp_path
     out = tmp_path / "run"
     sets = [a for key, value in LONG.items() for a in ("--set", f"{key}={value}")]
     every = ["--checkpoint-every", "0.25p"]
-    resume = ["run", "--resume", str(out), *every]
+    resume = ["run", "--resume", str(out)]  # checkpointed as often as the run it resumes
     first = launch("checkpoint", 3, "run", *sets, "--out", str(out), *every)
     assert first.wait(timeout=600) == -signal.SIGKILL, first.stderr.read()
     assert_store_opens(out / "swarm.zarr")

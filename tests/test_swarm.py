@@ -559,5 +559,6 @@ def test_two_spheres_mirrored_about_the_plane_of_motion_stay_mirror_images():
     assert np.array_equal(ds["y"][0], -ds["y"][1])
     walls = res.wall_contacts
     assert np.array_equal(
-        walls[walls["particle"] == 0]["t_start"].to_numpy(), walls[walls["particle"] == 1]["t_start"].to_numpy()
+        walls[walls["particle"] == 0]["t_start"].to_numpy(),
+        walls[walls["particle"] == 1]["t_start"].to_numpy(),
     )

@@ -290,8 +290,9 @@ def _run_swarm(
 
     try:
         period = checkpoint.parse_every(every) if every is not None else None
-        if resuming:
-            run, case = checkpoint.resume_run(out, case)
+        if resuming:  # checkpointed as often as before unless told otherwise
+            run, case, before = checkpoint.resume_run(out, case)
+            period = period or before
         else:
             _refuse_earlier_results(out / "swarm.zarr", force, debug)
             run = SwarmRun.start(case)
@@ -432,6 +433,43 @@ def _print_swarm(result, out_dir: Path) -> None:
     for w in result.warnings:
         err.print(f"warning: {w}", markup=False)
     console.print(f"results in {out_dir}/: swarm.zarr, summary.json, swarm_*.png")
+
+
+@app.command("closure-table")
+def closure_table(
+    sweep: Annotated[Path, typer.Argument(help="a finished sweep store of flux-mode swarm sections")],
+    out: Annotated[Path, typer.Option("--out", help="the table to write (NetCDF)")] = Path("closure.nc"),
+    force: Annotated[bool, typer.Option("--force", help="overwrite the table")] = False,
+    debug: DebugOpt = False,
+):
+    """The 1-D riser's closure (b) from the two-way coupled section: a sweep over
+    swarm.concentration and flow.flux (and riser.motion.amplitude) made into the slip and -dp/dz
+    table that `orelift riser --set closure.kind=table --set closure.table=...` reads."""
+    import xarray as xr
+
+    from orelift.result import write_atomic
+    from orelift.riser.section_table import section_table
+
+    if out.exists() and not force:
+        _fail(f"--out {out}: exists; choose another name or pass --force", debug)
+    try:
+        ds = xr.open_zarr(sweep, consolidated=False)
+    except Exception as exc:
+        _fail(f"{sweep}: not a readable sweep store ({exc})", debug)
+    try:
+        table = section_table(ds.load(), str(sweep))
+    except ConfigError as exc:
+        _fail(str(exc), debug)
+    write_atomic(out, lambda tmp: table.to_netcdf(tmp, engine="h5netcdf"))
+    c, j = table["concentration"].values, table["mixture_flux"].values
+    Console().print(
+        f"closure table {out}: c = {', '.join(f'{v:.4g}' for v in c)}; j_m = {', '.join(f'{v:g}' for v in j)} m/s"
+        + (
+            f"; vibration amplitudes {table['vibration_amplitude'].values.tolist()} m"
+            if "vibration_amplitude" in table.dims
+            else ""
+        )
+    )
 
 
 @app.command()

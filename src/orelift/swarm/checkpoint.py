@@ -53,9 +53,9 @@ def parse_every(text: str) -> tuple[str, float]:
     return unit, value
 
 
-def save_checkpoint(folder: Path, run: SwarmRun, case: Case) -> None:
+def save_checkpoint(folder: Path, run: SwarmRun, case: Case, every: tuple[str, float]) -> None:
     """The run's state into ``folder/checkpoint.npz`` (``case``: the case as given, that
-    ``resume_run`` starts again from)."""
+    ``resume_run`` starts again from; ``every``: how often it is written, for the resumed run)."""
     arrays = {name: getattr(run, name) for name in STATE_ARRAYS}
     arrays |= {f"flow_{i}": a for i, a in enumerate(run.flow)}
     arrays["events"] = run.events[:, : int(run.st[:, ST_N_EV].max())]  # the records written
@@ -67,6 +67,7 @@ def save_checkpoint(folder: Path, run: SwarmRun, case: Case) -> None:
         "samples_done": run.samples_done,
         "integrate_s": run.wall,
         "record_capacity": run.events.shape[1],
+        "every": list(every),
     }
     buffer = io.BytesIO()
     np.savez(buffer, meta=np.array(json.dumps(meta)), **arrays)
@@ -87,10 +88,10 @@ def read_checkpoint(folder: Path) -> tuple[dict, dict]:
     return meta, arrays
 
 
-def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case]:
-    """The run of the checkpoint in ``folder``, its samples read back from the store, and the
-    case it was started from. ``case`` (if given) must be that case; the checkpoint must be of
-    this version of orelift."""
+def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case, tuple[str, float]]:
+    """The run of the checkpoint in ``folder``, its samples read back from the store, the case
+    it was started from and how often it was checkpointed. ``case`` (if given) must be that case;
+    the checkpoint must be of this version of orelift."""
     meta, arrays = read_checkpoint(folder)
     if meta["orelift_version"] != __version__:
         raise ConfigError(
@@ -121,7 +122,8 @@ def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case]:
     run.started = True
     run.wall = float(meta["integrate_s"])
     stream.read_samples(store, run, int(meta["samples_done"]))
-    return run, started
+    unit, amount = meta["every"]
+    return run, started, (unit, float(amount))
 
 
 def run_checkpointed(
@@ -150,7 +152,7 @@ def run_checkpointed(
                 written = 0
             stream.append_samples(folder / stream.STORE, run, written)
             written = run.samples_done
-            save_checkpoint(folder, run, case)
+            save_checkpoint(folder, run, case, every)
             next_t = run.t + span
             last_wall = time.perf_counter()
 
