@@ -231,7 +231,9 @@ def test_a_run_killed_at_any_moment_resumes_to_the_uninterrupted_result(tmp_path
     assert_store_opens(out / "swarm.zarr")
     last = launch("none", 0, *resume)
     assert last.wait(timeout=600) == 0, last.stderr.read()
-    assert not (out / "checkpoint.npz").exists()
+    assert not (out / "checkpoint.npz").exists() and not list(
+        out.glob(".checkpoint.npz.*")
+    )  # the torn one too
 
     reference = simulate_swarm(load_case(None, LONG))
     kind, ds, summary = open_result(out / "swarm.zarr")
@@ -281,3 +283,6 @@ def test_resume_refuses_another_case_from_the_command_line(tmp_path):
         )
     res = CliRunner().invoke(app, ["run", "--set", "swarm.count=41", "--resume", str(tmp_path)])
     assert res.exit_code == 2 and "another case" in res.output
+    sets = [a for key, value in COLLIDING.items() for a in ("--set", f"{key}={value}")]
+    res = CliRunner().invoke(app, ["run", *sets, "--out", str(tmp_path)])  # started again over it
+    assert res.exit_code == 2 and f"--resume {tmp_path}" in " ".join(res.output.split())

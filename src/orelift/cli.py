@@ -294,6 +294,11 @@ def _run_swarm(
             run, case, before = checkpoint.resume_run(out, case)
             period = period or before
         else:
+            if (out / checkpoint.CHECKPOINT).exists() and not force:
+                _fail(
+                    f"--out {out}: an interrupted run is there: --resume {out} goes on with it, --force starts again",
+                    debug,
+                )
             _refuse_earlier_results(out / "swarm.zarr", force, debug)
             run = SwarmRun.start(case)
     except ConfigError as exc:

@@ -138,7 +138,7 @@ def run_checkpointed(
     duration = run.case.duration
     unit, amount = every or ("s", float("inf"))
     span = amount * run.case.period if unit == "p" else float("inf")
-    written = run.samples_done if (folder / stream.STORE).is_dir() else None
+    written = run.samples_done if run.started else None  # a resumed run's store has them
     next_t = run.t + span
     last_wall = time.perf_counter()
     while not run.done:
@@ -158,7 +158,8 @@ def run_checkpointed(
 
 
 def forget_checkpoint(folder: Path) -> None:
-    """Remove the checkpoint of a run that has finished (its store is then the result)."""
-    path = folder / CHECKPOINT
-    if path.exists():
-        os.remove(path)
+    """Remove the checkpoint of a run that has finished (its store is then the result), and the
+    temporary files of checkpoints that a kill tore."""
+    for path in (folder / CHECKPOINT, *folder.glob(f".{CHECKPOINT}.*.tmp")):
+        if path.exists():
+            os.remove(path)
