@@ -29,7 +29,7 @@ from orelift.swarm import stream
 from orelift.swarm.simulate import STATE_ARRAYS, SwarmRun
 
 CHECKPOINT = "checkpoint.npz"
-TICKS = 200  # a run pauses this many times (at most) to report its progress
+PAUSE_S = 0.5  # a run pauses about this often (wall time) to report its progress [s]
 
 
 def parse_every(text: str) -> tuple[str, float]:
@@ -133,16 +133,20 @@ def run_checkpointed(
     every: tuple[str, float] | None,
     progress: Callable[[SwarmRun], None] | None = None,
 ) -> None:
-    """Advance ``run`` to its end in pauses of 1/TICKS of the run (``progress`` called at each),
-    with a checkpoint (samples into the store, then the state) every ``every`` (``parse_every``)."""
+    """Advance ``run`` to its end in pauses about PAUSE_S apart (``progress`` called at each; the
+    first after 1/200 of the run, each next one's span scaled by how long the last took), with a
+    checkpoint (samples into the store, then the state) every ``every`` (``parse_every``)."""
     duration = run.case.duration
     unit, amount = every or ("s", float("inf"))
     span = amount * run.case.period if unit == "p" else float("inf")
     written = run.samples_done if run.started else None  # a resumed run's store has them
     next_t = run.t + span
     last_wall = time.perf_counter()
+    tick = duration / 200.0
     while not run.done:
-        run.advance(min(run.t + duration / TICKS, next_t))
+        w0 = time.perf_counter()
+        run.advance(min(run.t + tick, next_t))
+        tick *= min(2.0, max(0.5, PAUSE_S / max(time.perf_counter() - w0, 1e-3)))
         if progress is not None:
             progress(run)
         due = run.t >= next_t or (unit == "s" and time.perf_counter() - last_wall >= amount)
