@@ -90,12 +90,7 @@ def test_a_run_resumed_from_its_checkpoint_is_the_run(tmp_path, name, uninterrup
 
 
 def test_a_checkpoint_of_another_case_or_version_is_refused(tmp_path, monkeypatch):
-    case = load_case(None, COLLIDING)
-    run = SwarmRun.start(case)
-    with pytest.raises(KeyboardInterrupt):
-        checkpoint.run_checkpointed(
-            tmp_path, run, case, ("p", 0.2), lambda r: (tmp_path / "checkpoint.npz").exists() and stop()
-        )
+    stopped_after_first_checkpoint(tmp_path, 0.2)
     with pytest.raises(ConfigError, match="another case"):
         checkpoint.resume_run(tmp_path, load_case(None, COLLIDING | {"swarm.count": 41}))
     monkeypatch.setattr(checkpoint, "__version__", "0.0.1")
@@ -105,6 +100,19 @@ def test_a_checkpoint_of_another_case_or_version_is_refused(tmp_path, monkeypatc
 
 def stop():
     raise KeyboardInterrupt
+
+
+def stopped_after_first_checkpoint(folder, periods):
+    """The colliding case checkpointed every ``periods`` into ``folder``, stopped after the first."""
+    case = load_case(None, COLLIDING)
+    with pytest.raises(KeyboardInterrupt):
+        checkpoint.run_checkpointed(
+            folder,
+            SwarmRun.start(case),
+            case,
+            ("p", periods),
+            lambda r: (folder / "checkpoint.npz").exists() and stop(),
+        )
 
 
 @pytest.mark.parametrize(
@@ -131,12 +139,7 @@ def test_missing_or_corrupt_checkpoints_are_named(tmp_path):
 
 def test_the_interrupted_store_is_a_swarm_store(tmp_path):
     """xarray opens the store of a run stopped after its first checkpoint."""
-    case = load_case(None, COLLIDING)
-    run = SwarmRun.start(case)
-    with pytest.raises(KeyboardInterrupt):
-        checkpoint.run_checkpointed(
-            tmp_path, run, case, ("p", 0.3), lambda r: (tmp_path / "checkpoint.npz").exists() and stop()
-        )
+    stopped_after_first_checkpoint(tmp_path, 0.3)
     ds = xr.open_zarr(tmp_path / "swarm.zarr", consolidated=False)
     assert json.loads(ds.attrs["summary_json"])["status"] == "interrupted"
     assert ds.sizes["particle"] == 40
@@ -275,12 +278,7 @@ def test_resume_refuses_another_case_from_the_command_line(tmp_path):
 
     from orelift.cli import app
 
-    case = load_case(None, COLLIDING)
-    run = SwarmRun.start(case)
-    with pytest.raises(KeyboardInterrupt):
-        checkpoint.run_checkpointed(
-            tmp_path, run, case, ("p", 0.2), lambda r: (tmp_path / "checkpoint.npz").exists() and stop()
-        )
+    stopped_after_first_checkpoint(tmp_path, 0.2)
     res = CliRunner().invoke(app, ["run", "--set", "swarm.count=41", "--resume", str(tmp_path)])
     assert res.exit_code == 2 and "another case" in res.output
     sets = [a for key, value in COLLIDING.items() for a in ("--set", f"{key}={value}")]
