@@ -19,7 +19,9 @@ The interval is ``forces.dispersion_step`` (c) times the particle's response tim
 T_L) where the particle is much slower than the eddies it sees, and c / 20 times their time
 scale T where it follows them: c max(T / 20, tau_p (tau_p / (tau_p + T))^2). A particle that
 filters the eddies needs its own response resolved, a tracer the walk's. The held means are exact
-integrals, so the long-time dispersion is right at any c; what a coarse interval loses is the
+integrals, so the long-time dispersion is right at any c (the single particle's interval ends at
+a step's end within a quarter of it, ``orelift.core.integrator.interval_slack``: a zero-mean e
+within half a step, Var(e)/dt^2 of the dispersion); what a coarse interval loses is the
 eddies shorter than it: a particle much slower than its eddies keeps 1 - (1 - e^-c)/c over c/2
 of its turbulent velocity variance (85 % at c = 0.5, 97 % at 0.1; docs/dispersion.md).
 """

@@ -251,8 +251,9 @@ def close_record(ev, te, ye, p, o, motion):
     ST_D_CUR,
     ST_FLUID_AT_T,
     ST_CODE,
-) = range(10)
-N_ST = 10
+    ST_SOFT,  # how far t_stop may move to end a step there (the random walk's interval ends); 0: not
+) = range(11)
+N_ST = 11
 
 
 @kernel(inline="always")
@@ -268,6 +269,17 @@ def _store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at
     st[ST_D_CUR] = d_cur
     st[ST_FLUID_AT_T] = fluid_at_t
     st[ST_CODE] = code
+
+
+@kernel(inline="always")
+def interval_slack(t, t_next, t_end):
+    """How far the walk's interval [t, t_next] may end early or late to end at a step's end
+    (``advance``'s ST_SOFT): a quarter of it, never past t_end. The walk's draws hold for the
+    interval drawn; the one realised differs from it by e, zero-mean within half a step, which
+    changes the long-time dispersion by Var(e)/dt^2 (docs/dispersion.md)."""
+    if t_next >= t_end:
+        return 0.0
+    return min(0.25 * (t_next - t), t_end - t_next)
 
 
 @kernel
@@ -296,6 +308,8 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
         walk_start(walk, 0, o)
         t_next = walk_on(0.0, y0, p, o, motion, walk)
     start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    if o[O_DISPERSION]:
+        st[ST_SOFT] = interval_slack(0.0, t_next, t_end)
     while True:  # one call of advance without the walk
         advance(
             min(t_next, t_end), p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st
@@ -304,6 +318,7 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
         if t >= t_end or st[ST_CODE] != status.OK:
             break
         t_next = walk_on(t, work[0], p, o, motion, walk)
+        st[ST_SOFT] = interval_slack(t, t_next, t_end)
         first_stage(t, p, o, motion, hist, work, k, terms, hs, st)
         counters[C_RHS] += 1
     code = int(st[ST_CODE])
@@ -400,6 +415,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     fixed = o[O_FIXED_CONTACT_STEP] == 1
     contact_on = o[O_CONTACT] == 1
     max_steps = o[O_MAX_STEPS]
+    soft = st[ST_SOFT]
     hold = o[O_HOLD_FLUID] == 1  # fluid forces held through the stages of a contact step
 
     t = st[ST_T]
@@ -429,7 +445,13 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         else:
             h = min(h, h_free)
         h_uncut = h
-        h = min(h, t_stop - t)
+        early = t_stop - t
+        if h > early:  # with ``soft``: stop a little early, or a whole step late, not a sliver
+            late = h - early
+            if soft > 0.0 and not in_phase and early < 0.5 * h and early <= soft:
+                break
+            if soft == 0.0 or in_phase or late > soft:
+                h = early
         if hold and in_phase and not fluid_at_t:
             force_terms(t, y, p, o, motion, in_phase, terms, buf2, hist, hs)
             counters[C_RHS] += 1
