@@ -23,7 +23,10 @@ from orelift.core.integrator import (
     C_STEPS,
     ST_CODE,
     ST_IN_PHASE,
+    ST_SOFT,
+    ST_T,
     advance,
+    interval_slack,
     start,
 )
 from orelift.core.params import O_DISPERSION, P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
@@ -692,6 +695,7 @@ def run_swarm(
     stops the run."""
     n = y0.shape[0]
     walking = o[O_DISPERSION] != 0
+    lone_walker = walking and n == 1
     flowing = flow[0][0] != FLOW_VELOCITY
     if flowing and not resume:
         flow_update(
@@ -765,6 +769,8 @@ def run_swarm(
         t_next = t + dt if t + dt < t_end else t_end
         if walking and t_walk - t_next <= 1e-12 * t_walk:  # the macro step ends the walk's interval
             t_next = min(t_walk, t_end)
+        if lone_walker:  # its interval ends at a step's end, as the single particle's does
+            st[0, ST_SOFT] = interval_slack(t, t_next, t_end)
         pair_first_saved = pair_rows_first(open_from, n_pair_events)
         pair_saved = np.empty((pair_first_saved[n], pair_events.shape[2]))
         save_all(
@@ -933,6 +939,9 @@ def run_swarm(
         diagnostics[D_MISSED_CONTACTS] += missed
         diagnostics[D_REDONE_CONTACTS] += redone
         t = t_next
+        if lone_walker:
+            t = st[0, ST_T]
+            t_walk = min(t_walk, t)
         fresh = False  # the particles' values in p_all changed: their first stages afresh
         if n > 1 and (t >= t_end or (t >= t_voidage and (voidage_on or mixture_buoyancy))):
             for i in range(n):
