@@ -10,8 +10,10 @@ and particle (d = 15 mm, 2000 kg/m^3) lifting 4 t/h at j_m = 2 m/s, closed by Ri
         [--closure-table closure.nc]
 
 With --closure-table (closure (b): the two-way coupled section's table, ``orelift closure-table``
-of the sweep examples/section_closure.toml) the surge is run again on it without vibration and
-with the paper's reference vibration (A = 0.1 m).
+of the sweep examples/section_closure.toml) the surge is run again on it without vibration, with
+the paper's reference vibration (A = 0.1 m) all along, and with the riser's first bending mode
+(pinned at the foot and at the vessel: A = 0.1 m sin(pi z / L), the table read at each cell's
+own amplitude).
 
 Writes the tables, riser_surge_*.png and riser_stop_*.png into --out and prints the numbers.
 """
@@ -20,12 +22,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 
 from orelift.riser import figures, load_spec, simulate_riser
-from orelift.riser.closure import drift_flux
+from orelift.riser.closure import drift_flux, inflow_state
 from orelift.riser.simulate import closure_of
 
 FEED, PUMP = 4.0, 2.0  # t/h, m/s
@@ -39,11 +42,44 @@ def table(path: Path, column: str, base: float, during: float, duration: float, 
     return str(path)
 
 
+def first_mode(out: Path, length: float, amplitude: float) -> dict:
+    """Closure keys of the riser swinging in its first bending mode sin(pi z / L), ``amplitude``
+    at mid-length, at 1 Hz (the shapes and one period of the history written into ``out``)."""
+    z = np.linspace(0.0, length, 101)
+    (out / "first_mode_shape.csv").write_text(
+        "z,first\n" + "".join(f"{a:g},{math.sin(math.pi * a / length):.17g}\n" for a in z)
+    )
+    t = np.linspace(0.0, 1.0, 41)
+    (out / "first_mode_history.csv").write_text(
+        "t,first\n" + "".join(f"{a:g},{amplitude * math.sin(2 * math.pi * a):.17g}\n" for a in t)
+    )
+    return {
+        "closure.vibration_shapes": str(out / "first_mode_shape.csv"),
+        "closure.vibration_histories": str(out / "first_mode_history.csv"),
+    }
+
+
 def recovery_time(ds, after: float, target: float, tol: float = 0.05) -> float:
     """Seconds after ``after`` until the delivered flow is within ``tol`` of ``target`` for good."""
     t, q = ds["time"].values, ds["delivered_flow"].values
     off = np.nonzero((t > after) & (np.abs(q - target) > tol * target))[0]
     return float(t[off[-1] + 1] - after) if len(off) and off[-1] + 1 < len(t) else float("nan")
+
+
+def front_speed(closure, c0: float, c1: float, dz: float) -> float:
+    """The slug front's Rankine-Hugoniot speed [q]/[c] from the foot's base state c0 to its slug
+    state c1, the length over the time to rise through the cells (each level's states the ones
+    that carry the base and slug fluxes)."""
+    levels = getattr(closure, "levels", (closure,))
+    cell_level = getattr(closure, "cell_level", np.zeros(1, dtype=np.int64))
+    foot = levels[cell_level[0]]
+    q0, q1 = (float(drift_flux(foot, c, PUMP)) for c in (c0, c1))
+    if len(levels) == 1:
+        return (q1 - q0) / (c1 - c0)
+    speeds = np.array(
+        [(q1 - q0) / (inflow_state(lv, q1, PUMP) - inflow_state(lv, q0, PUMP)) for lv in levels]
+    )
+    return len(cell_level) * dz / float(np.sum(dz / speeds[cell_level]))
 
 
 def surge(out: Path, length: float, duration: float, start: float, closure=None, tag: str = "") -> dict:
@@ -55,12 +91,10 @@ def surge(out: Path, length: float, duration: float, start: float, closure=None,
     res = simulate_riser(spec)
     ds = res.dataset
     c = ds["concentration"].values
-    closure = closure_of(spec)
-    c0, c_peak_in = float(c[0, 0]), float(c.max())
+    c0, c_peak_in = float(c[0, 0]), float(c[:, 0].max())
     top = ds["delivered_flow"].values
     arrive = float(ds["time"].values[np.argmax(top > FEED * 1.02)])
-    f = lambda x: float(drift_flux(closure, x, PUMP))
-    rh = (f(c_peak_in) - f(c0)) / (c_peak_in - c0)
+    rh = front_speed(closure_of(spec), c0, c_peak_in, length / spec.cells)
     fig = figures.concentration_map(ds, "feed surge: 4 to 8 t/h for 60 s")
     fig.savefig(out / f"riser_surge{tag}_concentration.png", dpi=110)
     figures.delivery(ds, "feed surge: delivered solids and pump pressure").savefig(
@@ -140,10 +174,12 @@ def main(
     out.mkdir(parents=True, exist_ok=True)
     results = {"surge": surge(out, length, duration, start), "stop": stop(out, length, duration, start)}
     if closure_table is not None:
+        table_keys = {"closure.kind": "table", "closure.table": str(closure_table)}
         for amplitude, tag in ((0.0, "_table_still"), (0.1, "_table_vibrating")):
-            keys = {"closure.kind": "table", "closure.table": str(closure_table)}
-            keys["closure.vibration_amplitude"] = amplitude
+            keys = {**table_keys, "closure.vibration_amplitude": amplitude}
             results[f"surge{tag}"] = surge(out, length, duration, start, keys, tag)
+        keys = {**table_keys, **first_mode(out, length, 0.1)}
+        results["surge_table_first_mode"] = surge(out, length, duration, start, keys, "_table_first_mode")
     (out / "riser_study.json").write_text(json.dumps(results, indent=2))
     return results
 

@@ -5,6 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from test_riser import synthetic_table
+
 EXAMPLES = Path(__file__).parents[1] / "examples"
 
 
@@ -27,6 +29,7 @@ def test_every_example_is_tested():
         "turbulent_dispersion",
         "two_way_section",
         "fluidised_bed",
+        "section_bump",
     }
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
@@ -85,11 +88,29 @@ def test_swarm_concentration(tmp_path):
     assert (tmp_path / "study.png").stat().st_size > 10_000
 
 
+def test_section_bump(tmp_path):
+    """The cross-scale check reduced (docs/riser.md §4): a concentration sine in a 1.2 m two-way
+    section (400 particles, 0.5 s) travels with the particles (within 5 %; measured 1.1 %), more
+    than 10 % faster than the kinematic wave of Richardson-Zaki's closure (measured 13 %)."""
+    s = example("section_bump").main(tmp_path, length=1.2, bump=0.5, duration=0.5, skip=0.2)
+    assert abs(s["bump_speed_m_s"] / s["mean_solids_velocity_m_s"] - 1.0) < 0.05
+    assert s["relative_difference"]["richardson_zaki"] > 0.1
+    assert (tmp_path / "section_bump.png").stat().st_size > 10_000
+
+
 def test_riser_transients(tmp_path):
     """The riser study in a 300 m riser: the surge's slug front at its Rankine-Hugoniot speed, no
     plug; the stop's bed on the foot, lifted at the restart; the solids conserved."""
-    res = example("riser_transients").main(tmp_path, length=300.0, duration=500.0, start=50.0)
+    table = synthetic_table(tmp_path / "table.nc", vibration=True)
+    res = example("riser_transients").main(
+        tmp_path, length=300.0, duration=500.0, start=50.0, closure_table=table
+    )
     s, p = res["surge"], res["stop"]
+    # the first bending mode (nil at the ends) between the still and the uniformly vibrating riser
+    pressure = [
+        res[f"surge_table_{k}"]["pump_pressure_base_mpa"] for k in ("still", "first_mode", "vibrating")
+    ]
+    assert pressure[0] < pressure[1] < pressure[2]
     assert (
         s["status"] == "ok"
         and abs(s["front_speed_m_s"] / s["rankine_hugoniot_speed_of_the_slug_front_m_s"] - 1) < 0.02

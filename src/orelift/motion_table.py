@@ -227,39 +227,54 @@ def _tabulated(path: str, periodic: bool, _stamp) -> MotionRecord:
     )
 
 
-@functools.lru_cache(maxsize=32)
-def _modal(shapes: str, histories: str, periodic: bool, _stamp) -> MotionRecord:
-    ps, ph = Path(shapes), Path(histories)
+def _modal_columns(ps: Path, ph: Path, periodic: bool):
+    """(z, t, [(mode, phi, q_x, q_y), ...]) of a modal motion's shapes and histories, checked."""
     sc = read_columns(ps, "elevation")
     if "elevation" in sc and "z" not in sc:
         sc["z"] = sc.pop("elevation")
     z = _require(sc, ps, "z", "z and one column per mode shape [m, -]")
     _check_axis(ps, "z", z)
-    modes = [k for k in sc if k != "z"]
-    if not modes:
+    names = [k for k in sc if k != "z"]
+    if not names:
         raise MotionTableError(f"motion table '{ps}': no mode shape columns beside 'z'")
     hc = read_columns(ph, "time")
     if "time" in hc and "t" not in hc:
         hc["t"] = hc.pop("time")
     t = _require(hc, ph, "t", "t, then per mode <name> or <name>_x/<name>_y [s, m]")
     _check_axis(ph, "t", t)
-    width = max(len(t), len(z)) + 1
-    rec = np.zeros((len(modes), MODAL_ROWS, width))
-    xs, ys = [], []
-    for k, mode in enumerate(modes):
+    modes = []
+    for mode in names:
         phi = _check_values(ps, mode, sc[mode], False)
         qx, qy = _history_columns(hc, ph, mode)
         name = mode if mode in hc else f"{mode}_x"
-        qx = _check_values(ph, name, qx, periodic)
-        qy = _check_values(ph, f"{mode}_y", qy, periodic)
+        modes.append(
+            (mode, phi, _check_values(ph, name, qx, periodic), _check_values(ph, f"{mode}_y", qy, periodic))
+        )
+    return z, t, modes
+
+
+def _offsets(phis: list[np.ndarray], modes: list) -> tuple[np.ndarray, np.ndarray]:
+    """The axis offsets x, y (elevation, time) of the modes' shapes ``phis`` at some elevations."""
+    x = sum(
+        (np.outer(phi, qx) for phi, (_, _, qx, _) in zip(phis, modes)),
+        np.zeros((len(phis[0]), len(modes[0][2]))),
+    )
+    y = sum((np.outer(phi, qy) for phi, (_, _, _, qy) in zip(phis, modes)), np.zeros_like(x))
+    return x, y
+
+
+@functools.lru_cache(maxsize=32)
+def _modal(shapes: str, histories: str, periodic: bool, _stamp) -> MotionRecord:
+    ps, ph = Path(shapes), Path(histories)
+    z, t, modes = _modal_columns(ps, ph, periodic)
+    width = max(len(t), len(z)) + 1
+    rec = np.zeros((len(modes), MODAL_ROWS, width))
+    for k, (_, phi, qx, qy) in enumerate(modes):
         rec[k, :SPLINE_ROWS] = _record(t, qx, qy, periodic, width, SPLINE_ROWS)
         rec[k, SHAPE_ROW, 0] = len(z)
         rec[k, SHAPE_ROW, 1 : len(z) + 1] = z
         rec[k, SHAPE_ROW + 1 : SHAPE_ROW + 5, 1 : len(z)] = _coefficients(z, phi, False)
-        xs.append(np.outer(phi, qx))
-        ys.append(np.outer(phi, qy))
-    # (elevation, time) at the table's samples; the zero start keeps sum()'s type an array
-    x, y = sum(xs, np.zeros_like(xs[0])), sum(ys, np.zeros_like(ys[0]))
+    x, y = _offsets([phi for _, phi, _, _ in modes], modes)  # (elevation, time) at the table's samples
     antinode = int(np.argmax(np.ptp(x, axis=1) + np.ptp(y, axis=1)))
     return MotionRecord(
         array=rec,
@@ -270,6 +285,22 @@ def _modal(shapes: str, histories: str, periodic: bool, _stamp) -> MotionRecord:
         amplitude=0.5 * float(max(np.ptp(x, axis=1).max(), np.ptp(y, axis=1).max())),
         z_range=(float(z[0]), float(z[-1])),
     )
+
+
+def modal_amplitude(shapes: str | Path, histories: str | Path, elevations: np.ndarray) -> np.ndarray:
+    """Half the peak-to-peak axis offset (the larger of x and y, over the histories' samples) of the
+    modal motion at ``elevations``, the shapes read between their nodes as the kernel reads them
+    (not-a-knot cubic splines); a ``MotionTableError`` when an elevation lies outside the shapes."""
+    ps, ph = Path(shapes), Path(histories)
+    z, _, modes = _modal_columns(ps, ph, False)
+    elevations = np.asarray(elevations, dtype=float)
+    if elevations.min() < z[0] or elevations.max() > z[-1]:
+        raise MotionTableError(
+            f"motion table '{ps}': the mode shapes cover z = {z[0]:g} to {z[-1]:g} m, not the "
+            f"elevations {elevations.min():g} to {elevations.max():g} m asked for"
+        )
+    x, y = _offsets([CubicSpline(z, phi)(elevations) for _, phi, _, _ in modes], modes)
+    return 0.5 * np.maximum(np.ptp(x, axis=1), np.ptp(y, axis=1))
 
 
 def _stamp(*paths: Path):

@@ -139,30 +139,25 @@ class TableClosure:
         """A NetCDF table: variables ``slip`` [m/s] and ``pressure_gradient`` [Pa/m] over
         dimensions ``concentration`` and ``mixture_flux`` (and optionally ``vibration_amplitude``
         [m], read linearly at ``vibration``, which must then be given and inside it)."""
-        import xarray as xr
-
-        p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"closure.table '{p}' does not exist")
-        try:
-            ds = xr.load_dataset(p)
-        except (OSError, ValueError) as exc:
-            raise ConfigError(f"closure.table '{p}' is not a readable NetCDF file: {exc}") from None
-        for var in ("slip", "pressure_gradient"):
-            if var not in ds:
-                raise ConfigError(f"closure.table '{p}': no variable '{var}' (has {list(ds.data_vars)})")
+        ds = load_table(path)
         if "vibration_amplitude" in ds.dims:
             a = ds["vibration_amplitude"].values
             if vibration is None or not a.min() <= vibration <= a.max():
                 raise ConfigError(
-                    f"closure.vibration_amplitude = {vibration}: the table '{p}' is over vibration amplitudes "
+                    f"closure.vibration_amplitude = {vibration}: the table '{path}' is over vibration amplitudes "
                     f"{a.min():g} to {a.max():g} m; give one inside them"
                 )
-            ds = ds.interp(vibration_amplitude=vibration)
         elif vibration is not None:
             raise ConfigError(
-                f"closure.vibration_amplitude = {vibration:g}: the table '{p}' has no vibration axis"
+                f"closure.vibration_amplitude = {vibration:g}: the table '{path}' has no vibration axis"
             )
+        return cls.at(ds, c_max, f"closure.table '{path}'", vibration)
+
+    @classmethod
+    def at(cls, ds, c_max: float, source: str, vibration: float | None = None) -> TableClosure:
+        """The closure of a loaded table (``load_table``), read at ``vibration`` if it has that axis."""
+        if vibration is not None:
+            ds = ds.interp(vibration_amplitude=vibration)
         order = ("concentration", "mixture_flux")
         return cls(
             ds["concentration"].values.astype(float),
@@ -170,7 +165,7 @@ class TableClosure:
             ds["slip"].transpose(*order).values.astype(float),
             ds["pressure_gradient"].transpose(*order).values.astype(float),
             c_max,
-            f"closure.table '{p}'",
+            source,
             vibration,
         )
 
@@ -219,6 +214,107 @@ class TableClosure:
             "vibration_amplitude_m": self.vibration,
             "c_max": self.c_max,
         }
+
+
+@dataclass(frozen=True)
+class VibrationProfile:
+    """A table closure read at each cell's own vibration amplitude (the riser's modal motion at
+    that elevation, ``orelift.motion_table.modal_amplitude``), the amplitudes rounded to LEVELS
+    equal steps over the table's vibration axis (at most 1/(2 LEVELS) of it off): one flux
+    function per level used, each cell its level (``cell_level``, what the scheme reads)."""
+
+    levels: tuple[TableClosure, ...]
+    cell_level: np.ndarray  # (cells,) index into levels
+    amplitude: np.ndarray  # (cells,) the cells' own amplitudes [m]
+    source: str
+
+    LEVELS = 64
+
+    @classmethod
+    def read(
+        cls, path: str | Path, c_max: float, amplitude: np.ndarray, elevations: np.ndarray
+    ) -> VibrationProfile:
+        """The table at ``path`` (with a ``vibration_amplitude`` axis covering every cell's
+        ``amplitude``; the cells at ``elevations``, for the message) read at each level used."""
+        ds = load_table(path)
+        source = f"closure.table '{path}'"
+        if "vibration_amplitude" not in ds.dims:
+            raise ConfigError(f"closure.vibration_shapes: the table '{path}' has no vibration axis")
+        a = ds["vibration_amplitude"].values
+        lo, hi = float(a.min()), float(a.max())
+        outside = np.nonzero((amplitude < lo) | (amplitude > hi))[0]
+        if len(outside):
+            k = outside[0]
+            raise ConfigError(
+                f"closure.vibration_shapes: the riser vibrates with A = {amplitude[k]:.4g} m at z = "
+                f"{elevations[k]:g} m, outside the table '{path}''s vibration amplitudes {lo:g} to {hi:g} m"
+            )
+        steps = (
+            np.rint((amplitude - lo) / (hi - lo) * cls.LEVELS).astype(np.int64)
+            if hi > lo
+            else np.zeros(len(amplitude), np.int64)
+        )
+        used, cell_level = np.unique(steps, return_inverse=True)
+        levels = tuple(TableClosure.at(ds, c_max, source, lo + (hi - lo) * k / cls.LEVELS) for k in used)
+        return cls(levels, cell_level.astype(np.int64), np.asarray(amplitude, dtype=float), source)
+
+    @property
+    def c_max(self) -> float:
+        return self.levels[0].c_max
+
+    @property
+    def concentration(self) -> np.ndarray:
+        return self.levels[0].concentration
+
+    @property
+    def mixture_flux(self) -> np.ndarray:
+        return self.levels[0].mixture_flux
+
+    def _per_cell(self, method: str, c, j):
+        c = np.asarray(c, dtype=float)
+        values = np.stack([getattr(level, method)(c, j) for level in self.levels])
+        return np.take_along_axis(values, self.cell_level[None, :], axis=0)[0]
+
+    def slip(self, c, j):
+        """w of each cell at its level (c: one value per cell) [m/s], NaN outside the table."""
+        return self._per_cell("slip", c, j)
+
+    def pressure_gradient(self, c, j):
+        """-dp/dz of each cell at its level [Pa/m], NaN outside the table."""
+        return self._per_cell("pressure_gradient", c, j)
+
+    def kernel_law(self) -> tuple[int, np.ndarray, float]:
+        """(LAW_TABLE, one row of ``TableClosure.kernel_law``'s work per level, largest c)."""
+        rows = [level.kernel_law() for level in self.levels]
+        return LAW_TABLE, np.stack([w for _, w, _ in rows]), rows[0][2]
+
+    def covers(self, c, j):
+        return self.levels[0].covers(c, j)
+
+    def describe(self) -> dict:
+        return {
+            **self.levels[0].describe(),
+            "kind": "table_vibration_profile",
+            "vibration_amplitude_m": {"min": float(self.amplitude.min()), "max": float(self.amplitude.max())},
+            "vibration_levels": len(self.levels),
+        }
+
+
+def load_table(path: str | Path):
+    """The closure table at ``path`` (``TableClosure.read``'s variables), loaded."""
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"closure.table '{p}' does not exist")
+    try:
+        ds = xr.load_dataset(p)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"closure.table '{p}' is not a readable NetCDF file: {exc}") from None
+    for var in ("slip", "pressure_gradient"):
+        if var not in ds:
+            raise ConfigError(f"closure.table '{p}': no variable '{var}' (has {list(ds.data_vars)})")
+    return ds
 
 
 def drift_flux(closure, c, j):

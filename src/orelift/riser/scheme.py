@@ -18,7 +18,11 @@ rounding.
 
 The slip law reaches the kernel as (law, work): ``LAW_RICHARDSON_ZAKI`` with work = [v_t, n]
 (eps w = v_t eps^n, Richardson & Zaki 1954) or ``LAW_TABLE`` with work = [n, c_1..c_n, w_1..w_n]:
-the table's slip at the current j_m, linear in c (``orelift.riser.closure``).
+the table's slip at the current j_m, linear in c (``orelift.riser.closure``). A riser whose
+vibration differs along it has one flux function per vibration level, each cell its level; a face
+between cells of two levels takes the Engquist-Osher flux for a flux discontinuous in z,
+f_L^+(u_l) + f_R^-(u_r) with f^+(u) = int_0^u max(f', 0) and f^- = f - f^+ (Buerger, Karlsen &
+Towers 2009), which keeps the steady state f_L(c_L) = f_R(c_R) across it.
 """
 
 from __future__ import annotations
@@ -164,6 +168,23 @@ def godunov(ul, ur, j, law, work, ext, fext, dirs, m):
     return r
 
 
+@kernel(inline="always")
+def rising_part(u, j, law, work, ext, fext, dirs, m):
+    """f^+(u) = int_0^u max(f', 0): the rises of f over [0, u], piece by piece between its extrema
+    (f(0) = 0)."""
+    total = 0.0
+    fa = 0.0
+    for p in range(m + 1):
+        last = p == m or ext[p] >= u
+        fb = flux(law, work, u, j) if last else fext[p]
+        if dirs[p] > 0.0:
+            total += fb - fa
+        if last:
+            break
+        fa = fb
+    return total
+
+
 @kernel
 def _slope(limiter, dl, dr):
     if limiter == LIMITER_MINMOD:
@@ -176,29 +197,49 @@ def _slope(limiter, dl, dr):
 
 
 @kernel
-def face_fluxes(c, order, limiter, j, q_in, law, work, ext, fext, dirs, m, slopes, F):
+def face_fluxes(c, order, limiter, j, q_in, law, works, exts, fexts, dirss, ms, level, slopes, F):
     """The n + 1 face fluxes of state ``c``: the feed q_in at the foot, Godunov's flux of the MUSCL
-    edge states inside (piecewise constant for order 1; the end cells unsloped), Godunov's flux
-    against clear water at the top."""
+    edge states inside (piecewise constant for order 1; the end cells and those beside a change of
+    level unsloped), Godunov's flux
+    against clear water at the top; cell i's flux function is that of its ``level`` (a face
+    between two levels: the Engquist-Osher flux f_L^+(u_l) + f_R^-(u_r))."""
     n = c.shape[0]
     slopes[0] = 0.0
     slopes[n - 1] = 0.0
-    if order == 2:
+    uniform = ms.shape[0] == 1
+    if order == 2:  # first order beside a change of level: the steady state across it is kept
         for i in range(1, n - 1):
-            slopes[i] = _slope(limiter, c[i] - c[i - 1], c[i + 1] - c[i])
+            if uniform or (level[i - 1] == level[i] and level[i + 1] == level[i]):
+                slopes[i] = _slope(limiter, c[i] - c[i - 1], c[i + 1] - c[i])
+            else:
+                slopes[i] = 0.0
     else:
         for i in range(1, n - 1):
             slopes[i] = 0.0
     F[0] = q_in
-    if m == 0 and dirs[0] > 0.0:  # f rises over [0, c_top]: upwind from below (the lifting riser)
+    rising = True
+    for lv in range(ms.shape[0]):
+        rising = rising and ms[lv] == 0 and dirss[lv, 0] > 0.0
+    if rising and uniform:  # the flux rises over [0, c_top]: upwind from below (the lifting riser)
+        work = works[0]
         for i in range(1, n + 1):
             F[i] = flux(law, work, c[i - 1] + 0.5 * slopes[i - 1], j)
         return
-    for i in range(1, n):
-        F[i] = godunov(
-            c[i - 1] + 0.5 * slopes[i - 1], c[i] - 0.5 * slopes[i], j, law, work, ext, fext, dirs, m
-        )
-    F[n] = godunov(c[n - 1] + 0.5 * slopes[n - 1], 0.0, j, law, work, ext, fext, dirs, m)
+    if rising:  # so does every level's
+        for i in range(1, n + 1):
+            F[i] = flux(law, works[level[i - 1]], c[i - 1] + 0.5 * slopes[i - 1], j)
+        return
+    for i in range(1, n + 1):
+        a = level[i - 1]
+        b = level[i] if i < n else a
+        ul = c[i - 1] + 0.5 * slopes[i - 1]
+        ur = c[i] - 0.5 * slopes[i] if i < n else 0.0
+        if a == b:
+            F[i] = godunov(ul, ur, j, law, works[a], exts[a], fexts[a], dirss[a], ms[a])
+        else:
+            up = rising_part(ul, j, law, works[a], exts[a], fexts[a], dirss[a], ms[a])
+            down = flux(law, works[b], ur, j)
+            F[i] = up + down - rising_part(ur, j, law, works[b], exts[b], fexts[b], dirss[b], ms[b])
 
 
 @kernel
@@ -261,6 +302,22 @@ def _prepared(law, table, j, c_top, work, ext, fext, dirs, chords):
 
 
 @kernel
+def _prepared_levels(law, tables, j, c_top, works, exts, fexts, dirss, chordss, ms):
+    """``_prepared`` for every vibration level (the rows of ``tables``)."""
+    for lv in range(tables.shape[0]):
+        ms[lv] = _prepared(law, tables[lv], j, c_top, works[lv], exts[lv], fexts[lv], dirss[lv], chordss[lv])
+
+
+@kernel
+def _wave_speed_levels(chordss, c_top, lo, hi):
+    """The largest |f'| over the states [lo, hi] of every level's flux."""
+    a = 0.0
+    for lv in range(chordss.shape[0]):
+        a = max(a, wave_speed(chordss[lv], c_top, lo, hi))
+    return a
+
+
+@kernel
 def solve(
     c,
     dz,
@@ -270,7 +327,8 @@ def solve(
     feed_t,
     feed_q,
     law,
-    table,
+    tables,
+    level,
     c_max,
     c_top,
     order,
@@ -280,7 +338,9 @@ def solve(
 ):
     """March ``c`` (cell averages, foot first, changed in place) from t = 0 through the output times
     ``t_out`` (t_out[0] = 0). Pump flux j_m and feed flux q (solids volume per pipe area and time)
-    are piecewise linear in time. States above ``c_top`` (a table's largest c, when below c_max)
+    are piecewise linear in time. Cell i's flux is that of row level[i] of ``tables`` (the
+    closure's table at each vibration level; one row when the riser vibrates alike along its
+    length). States above ``c_top`` (a table's largest c, when below c_max)
     stop the run with STATUS_CLOSURE_RANGE.
 
     Returns (status, samples filled (all but after a stop: the last is then the state at the
@@ -296,11 +356,14 @@ def solve(
     events = np.zeros((max_events, 3))
     n_ev = 0
     packed = np.zeros(n, dtype=np.bool_)
-    work0 = np.zeros(max(2, table.shape[0]))
-    work1 = np.zeros(max(2, table.shape[0]))
-    ext0, fext0, dirs0 = np.zeros(MAX_EXTREMA), np.zeros(MAX_EXTREMA), np.zeros(MAX_EXTREMA + 1)
-    ext1, fext1, dirs1 = np.zeros(MAX_EXTREMA), np.zeros(MAX_EXTREMA), np.zeros(MAX_EXTREMA + 1)
-    chords0, chords1 = np.zeros(N_SCAN), np.zeros(N_SCAN)
+    levels = tables.shape[0]
+    work0 = np.zeros((levels, max(2, tables.shape[1])))
+    work1 = np.zeros((levels, max(2, tables.shape[1])))
+    ext0, fext0 = np.zeros((levels, MAX_EXTREMA)), np.zeros((levels, MAX_EXTREMA))
+    ext1, fext1 = np.zeros((levels, MAX_EXTREMA)), np.zeros((levels, MAX_EXTREMA))
+    dirs0, dirs1 = np.zeros((levels, MAX_EXTREMA + 1)), np.zeros((levels, MAX_EXTREMA + 1))
+    chords0, chords1 = np.zeros((levels, N_SCAN)), np.zeros((levels, N_SCAN))
+    m0, m1 = np.zeros(levels, dtype=np.int64), np.zeros(levels, dtype=np.int64)
     slopes = np.zeros(n)
     F = np.zeros(n + 1)
     c1 = np.zeros(n)
@@ -318,27 +381,26 @@ def solve(
     status = STATUS_OK
     stop_t, stop_cell = np.nan, -1.0
     j_last = np.nan
-    m1 = 0
     t_end = t_out[n_out - 1]
     while k_out < n_out:
         j0 = np.interp(t, pump_t, pump_j)
         if j0 == j_last:  # the previous step's second stage was made for this flux
             work0[:] = work1
             ext0[:], fext0[:], dirs0[:], chords0[:] = ext1, fext1, dirs1, chords1
-            m0 = m1
+            m0[:] = m1
         else:
-            m0 = _prepared(law, table, j0, c_top, work0, ext0, fext0, dirs0, chords0)
+            _prepared_levels(law, tables, j0, c_top, work0, ext0, fext0, dirs0, chords0, m0)
         lo, hi = c.min(), c.max()
-        a0 = wave_speed(chords0, c_top, lo, hi)
+        a0 = _wave_speed_levels(chords0, c_top, lo, hi)
         dt = cfl * dz / max(a0, 1e-12)
         j1 = np.interp(t + dt, pump_t, pump_j)
         if j1 == j0:
             work1[:] = work0
             ext1[:], fext1[:], dirs1[:], chords1[:] = ext0, fext0, dirs0, chords0
-            m1 = m0
+            m1[:] = m0
         else:  # the CFL condition for the faster of the two stages' fluxes
-            m1 = _prepared(law, table, j1, c_top, work1, ext1, fext1, dirs1, chords1)
-            a1 = wave_speed(chords1, c_top, lo, hi)
+            _prepared_levels(law, tables, j1, c_top, work1, ext1, fext1, dirs1, chords1, m1)
+            a1 = _wave_speed_levels(chords1, c_top, lo, hi)
             if a1 > a0:
                 dt = cfl * dz / a1
         t_next = t_out[k_out]
@@ -348,19 +410,19 @@ def solve(
         j1_now = np.interp(t + dt, pump_t, pump_j)
         if j1_now != j1:
             j1 = j1_now
-            m1 = _prepared(law, table, j1, c_top, work1, ext1, fext1, dirs1, chords1)
+            _prepared_levels(law, tables, j1, c_top, work1, ext1, fext1, dirs1, chords1, m1)
         j_last = j1
         lam = dt / dz
         # stage 1: forward Euler at t
         q0 = np.interp(t, feed_t, feed_q)
-        face_fluxes(c, order, limiter, j0, q0, law, work0, ext0, fext0, dirs0, m0, slopes, F)
+        face_fluxes(c, order, limiter, j0, q0, law, work0, ext0, fext0, dirs0, m0, level, slopes, F)
         cuts += pack_limit(c, F, lam, c_max)
         in1, out1, ref1 = F[0], F[n], q0 - F[0]
         for i in range(n):
             c1[i] = c[i] + lam * (F[i] - F[i + 1])
         # stage 2: forward Euler at t + dt from the first stage, averaged with the start
         q1 = np.interp(t + dt, feed_t, feed_q)
-        face_fluxes(c1, order, limiter, j1, q1, law, work1, ext1, fext1, dirs1, m1, slopes, F)
+        face_fluxes(c1, order, limiter, j1, q1, law, work1, ext1, fext1, dirs1, m1, level, slopes, F)
         cuts += pack_limit(c1, F, lam, c_max)
         for i in range(n):
             c2[i] = c1[i] + lam * (F[i] - F[i + 1])

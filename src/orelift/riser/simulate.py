@@ -14,8 +14,9 @@ import xarray as xr
 
 from orelift import __version__
 from orelift.config import ConfigError
+from orelift.motion_table import MotionTableError, modal_amplitude
 from orelift.physics.drag import DRAG_CLIFT_GAUVIN, DRAG_PAPER, DRAG_STOKES
-from orelift.riser.closure import G, RichardsonZaki, TableClosure, drift_flux, inflow_state
+from orelift.riser.closure import G, RichardsonZaki, TableClosure, VibrationProfile, drift_flux, inflow_state
 from orelift.riser.schedule import read_schedule
 from orelift.riser.scheme import LIMITER_MINMOD, LIMITER_VAN_LEER, PACKED_TOL, STATUS_OK, solve
 from orelift.riser.spec import RiserSpec
@@ -27,6 +28,13 @@ T_PER_H = 1000.0 / 3600.0  # kg/s per t/h
 def closure_of(spec: RiserSpec):
     """The spec's closure object."""
     c = spec.closure
+    if c.kind == "table" and c.table is not None and c.vibration_shapes and c.vibration_histories:
+        z = cell_centres(spec)
+        try:
+            amplitude = modal_amplitude(c.vibration_shapes, c.vibration_histories, z)
+        except MotionTableError as exc:
+            raise ConfigError(f"closure.vibration_shapes: {exc}") from None
+        return VibrationProfile.read(c.table, c.c_max, amplitude, z)
     if c.kind == "table" and c.table is not None:  # the spec requires the table with this kind
         return TableClosure.read(c.table, c.c_max, c.vibration_amplitude)
     return RichardsonZaki.for_particle(
@@ -41,6 +49,11 @@ def closure_of(spec: RiserSpec):
         c.terminal_velocity,
         c.exponent,
     )
+
+
+def cell_centres(spec: RiserSpec) -> np.ndarray:
+    """The cells' centres, from the foot [m]."""
+    return (np.arange(spec.cells) + 0.5) * (spec.pipe.length / spec.cells)
 
 
 def schedules(spec: RiserSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -58,7 +71,12 @@ def schedules(spec: RiserSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 
 
 def _check_coverage(closure, spec, pump_t, pump_j, feed_t, feed_q) -> None:
-    """A table closure must hold the pump's flux over the run and the state the feed enters at."""
+    """A table closure must hold the pump's flux over the run and the state the feed enters at (at
+    every vibration level it passes through)."""
+    if isinstance(closure, VibrationProfile):
+        for level in closure.levels:
+            _check_coverage(level, spec, pump_t, pump_j, feed_t, feed_q)
+        return
     if not isinstance(closure, TableClosure):
         return
     js = closure.mixture_flux
@@ -83,14 +101,16 @@ def _check_coverage(closure, spec, pump_t, pump_j, feed_t, feed_q) -> None:
 
 def _initial(spec, closure, j0, q0, n) -> np.ndarray:
     c0 = spec.initial.concentration
-    if c0 == "steady":
-        c_in = inflow_state(closure, q0, j0)
-        if not np.isfinite(c_in):
+    if c0 == "steady":  # each vibration level at the state that carries the feed
+        levels = getattr(closure, "levels", (closure,))
+        level = getattr(closure, "cell_level", np.zeros(n, dtype=np.int64))
+        c_in = np.array([inflow_state(lv, q0, j0) for lv in levels])
+        if not np.all(np.isfinite(c_in)):
             raise ConfigError(
                 f"initial.concentration = 'steady': the pump's j_m = {j0:g} m/s cannot carry the feed at "
                 "t = 0 at any concentration up to closure.c_max (no steady state)"
             )
-        c0 = c_in
+        return c_in[level]
     if not closure.covers(c0, j0):
         raise ConfigError(
             f"initial.concentration = {c0:g}: outside the closure's states ({closure.describe()})"
@@ -170,6 +190,8 @@ def simulate_riser(spec: RiserSpec, initial: np.ndarray | None = None) -> RiserR
         if c.shape != (n,) or not np.all(closure.covers(c, pump_j[0])):
             raise ConfigError(f"initial: {n} concentrations in the closure's states are needed")
     law, table, c_top = closure.kernel_law()
+    tables = np.atleast_2d(table)
+    level = getattr(closure, "cell_level", np.zeros(n, dtype=np.int64))
     T, step = spec.run.duration, spec.run.output_interval
     t_out = np.arange(0.0, T * (1 + 1e-12), step)
     if T - t_out[-1] > 1e-9 * T:
@@ -186,7 +208,8 @@ def simulate_riser(spec: RiserSpec, initial: np.ndarray | None = None) -> RiserR
         feed_t,
         feed_q,
         law,
-        table,
+        tables,
+        level,
         spec.closure.c_max,
         c_top,
         spec.grid.order,
@@ -199,7 +222,7 @@ def simulate_riser(spec: RiserSpec, initial: np.ndarray | None = None) -> RiserR
     if status != STATUS_OK:
         times[-1] = stop_t
     samples, fed, out, refused = samples[:filled], fed[:filled], out[:filled], refused[:filled]
-    z = (np.arange(n) + 0.5) * dz
+    z = cell_centres(spec)
     ds = _dataset(spec, closure, times, z, samples, fed, out, refused, pump_t, pump_j, feed_t, feed_rate)
     kg = rho_p * area
     m0, m1 = kg * dz * math.fsum(c_start), kg * dz * math.fsum(c)
@@ -285,7 +308,7 @@ def _dataset(spec, closure, times, z, samples, fed, out, refused, pump_t, pump_j
     flow = np.full(len(times), np.nan)
     if len(times) > 1:
         flow[1:] = np.diff(out) / np.diff(times) * kg / T_PER_H
-    flow[0] = max(float(drift_flux(closure, samples[0, -1], j[0])), 0.0) * kg / T_PER_H
+    flow[0] = max(float(drift_flux(closure, samples[0], j[0])[-1]), 0.0) * kg / T_PER_H
     packed = samples >= spec.closure.c_max - PACKED_TOL
     bed = np.where(packed.all(axis=1), len(z), np.argmin(packed, axis=1)) * dz
     return xr.Dataset(

@@ -102,6 +102,14 @@ class Closure(_Section):
     vibration_amplitude: NonNegative | None = Field(
         None, description="vibration amplitude at which a table with that axis is read [m]"
     )
+    vibration_shapes: str | None = Field(
+        None,
+        description="the riser's mode shapes (as riser.motion.shapes of a modal motion, z from the foot [m]): "
+        "a table with a vibration axis is read in each cell at the amplitude there",
+    )
+    vibration_histories: str | None = Field(
+        None, description="the modes' time histories (as riser.motion.file of a modal motion)"
+    )
 
     @model_validator(mode="after")
     def _packing(self):
@@ -168,8 +176,15 @@ class RiserSpec(_Section):
         c = self.closure
         if c.kind == "table" and c.table is None:
             raise ValueError("closure.table is required for closure.kind = 'table'")
+        if (c.vibration_shapes is None) != (c.vibration_histories is None):
+            raise ValueError("closure.vibration_shapes and closure.vibration_histories: give both or neither")
+        if c.vibration_shapes is not None and c.vibration_amplitude is not None:
+            raise ValueError(
+                "closure.vibration_amplitude and closure.vibration_shapes: give one of them (one amplitude "
+                "for the whole riser, or the modal motion's at each elevation)"
+            )
         if c.kind == "richardson_zaki":
-            for key in ("table", "vibration_amplitude"):
+            for key in ("table", "vibration_amplitude", "vibration_shapes"):
                 if getattr(c, key) is not None:
                     raise ValueError(f"closure.{key} is read only by closure.kind = 'table'")
         if c.kind == "table":
@@ -200,7 +215,13 @@ class RiserSpec(_Section):
         return math.pi / 4.0 * self.pipe.diameter**2
 
 
-SPEC_FILE_KEYS = (("pump", "file"), ("feed", "file"), ("closure", "table"))
+SPEC_FILE_KEYS = (
+    ("pump", "file"),
+    ("feed", "file"),
+    ("closure", "table"),
+    ("closure", "vibration_shapes"),
+    ("closure", "vibration_histories"),
+)
 
 
 @functools.cache
