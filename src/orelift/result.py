@@ -107,26 +107,32 @@ def wall_load(case: Case, events: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
-def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
-    """One row per wall contact, with its phase in the riser period, its duration and its load on
-    the wall (``wall_load``)."""
+def event_columns(case: Case, events: np.ndarray) -> dict[str, np.ndarray]:
+    """The columns of ``events_table``: one value per wall contact, with its phase in the riser
+    period, its duration and its load on the wall (``wall_load``)."""
     cols = {name: events[:, col] for name, (col, _, _) in EVENT_COLUMNS.items()}
     cols["phase"] = np.mod(case.frequency * cols["t_start"] + case.phase0 / (2 * math.pi), 1.0)
     cols["duration"] = cols["t_end"] - cols["t_start"]
     cols["steps"] = cols["steps"].astype(int)
     cols["step_ok"] = cols["max_step"] <= cols["hertz_time"] / STEP_GUARD
     cols.update(wall_load(case, events))
-    return pd.DataFrame(cols, copy=False)  # built whole: adding columns to a frame costs ~0.2 ms each
+    return cols
 
 
-def step_warnings(events: pd.DataFrame) -> list[str]:
-    """One warning per run whose contact steps exceeded t_c/50 (the contact is under-resolved)."""
-    ok = events["step_ok"].to_numpy()
+def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
+    """One row per wall contact (``event_columns``)."""
+    return pd.DataFrame(event_columns(case, events), copy=False)  # built whole: a column added costs ~0.2 ms
+
+
+def step_warnings(events) -> list[str]:
+    """One warning per run whose contact steps exceeded t_c/50 (the contact is under-resolved);
+    ``events``: the contacts' columns (a table or ``event_columns``)."""
+    ok = np.asarray(events["step_ok"])
     if ok.all():
         return []
-    worst = (events["max_step"].to_numpy() / events["hertz_time"].to_numpy())[~ok].max()
+    worst = (np.asarray(events["max_step"]) / np.asarray(events["hertz_time"]))[~ok].max()
     return [
-        f"{np.count_nonzero(~ok)} of {len(events)} contacts were stepped coarser than t_c/{STEP_GUARD} "
+        f"{np.count_nonzero(~ok)} of {len(ok)} contacts were stepped coarser than t_c/{STEP_GUARD} "
         f"(largest step {worst:.3g} t_c): reduce solver.paper_contact_step or raise solver.contact_steps"
     ]
 
@@ -229,7 +235,7 @@ class Result:
     case: Case
     status: str
     t_final: float
-    events: pd.DataFrame
+    event_columns: dict = field(repr=False)  # behind ``events``
     metrics: dict | None
     settle_drift: float
     transient_periods: int | None
@@ -243,6 +249,11 @@ class Result:
     wear: dict | None = None  # load and wear on the wall over the window (``orelift.analysis.wear``)
     settling_velocity: float | None = None  # still fluid (U = 0): fall per second over the window [m/s]
     samples: Samples | None = field(default=None, repr=False)  # behind ``dataset`` (None: metrics only)
+
+    @functools.cached_property
+    def events(self) -> pd.DataFrame:
+        """One row per wall contact (``events_table``), built on first access."""
+        return pd.DataFrame(self.event_columns, copy=False)
 
     @functools.cached_property
     def dataset(self) -> xr.Dataset | None:

@@ -32,7 +32,7 @@ from orelift.core.integrator import (
 from orelift.core.params import N_SAMPLE, S_HISTORY, S_SPIN, history_table, initial_state, pack, riser_motion
 from orelift.core.rhs import overlap
 from orelift.physics.flow import axis_series
-from orelift.result import Result, Samples, events_table, step_warnings
+from orelift.result import Result, Samples, event_columns, step_warnings
 
 
 def backend_function(name: str):
@@ -161,7 +161,7 @@ def finish(
 
     metrics, drift, transient, regime, wear, settling = None, math.nan, None, None, None, None
     section = section_points(prep, samples, done)
-    table = events_table(case, events)
+    columns = event_columns(case, events)
     code = outside_motion(case, code, states[:, 2])
     name = status.NAMES[int(code)]
     still = case.riser.axial_velocity == 0
@@ -195,8 +195,8 @@ def finish(
             )
         if drift > case.run.settle_tolerance and case.forces.turbulent_dispersion == "off":
             name = status.NAMES[status.NOT_SETTLED]  # a random walk never settles to a periodic state
-        starts = table["t_start"].to_numpy()  # in order: the window's contacts are the last rows
-        window = table.iloc[np.searchsorted(starts, case.window_start) :]
+        first = np.searchsorted(columns["t_start"], case.window_start)  # in order: the window's are the last
+        window = {name: values[first:] for name, values in columns.items()}
         scale = velocity_scale(case.riser.axial_velocity, settling or 0.0, case.riser.diameter, case.period)
         regime = window_regime(case, section, window, scale)
         if not still:  # the wear is at the solids flow the lifting carries
@@ -222,12 +222,12 @@ def finish(
         case=case,
         status=name,
         t_final=float(t_final),
-        events=table,
+        event_columns=columns,
         metrics=metrics,
         settle_drift=float(drift),
         transient_periods=transient,
         timing=timing,
-        warnings=step_warnings(table),
+        warnings=step_warnings(columns),
         failure=failure,
         section=section,
         regime=regime,
@@ -264,16 +264,16 @@ def section_points(prep: Prepared, samples: np.ndarray, done: np.ndarray) -> np.
 
 def window_regime(case: Case, section: np.ndarray, window, velocity: float) -> Regime:
     """``orelift.analysis.regime.classify`` over the averaging window: its section points (the
-    velocities over ``velocity``, ``velocity_scale``) and its wall contacts (``window``: the events
-    table over it)."""
+    velocities over ``velocity``, ``velocity_scale``) and its wall contacts (``window``: the
+    contacts' columns over it)."""
     t0 = case.window_start
     pts = scaled_section(section[section[:, 0] >= t0], case.riser.diameter, velocity)
     contacts = {
-        "phase": window["phase"].to_numpy(),
-        "side": np.cos(np.radians(window["theta"].to_numpy())),
-        "speed": window["impact_normal_speed"].to_numpy(),
-        "duration": window["duration"].to_numpy(),
-        "hertz_time": window["hertz_time"].to_numpy(),
+        "phase": window["phase"],
+        "side": np.cos(np.radians(window["theta"])),
+        "speed": window["impact_normal_speed"],
+        "duration": window["duration"],
+        "hertz_time": window["hertz_time"],
         "window_s": case.duration - t0,
     }
     return classify(pts, contacts, case.averaging_periods)

@@ -45,14 +45,13 @@ WEAR_NAMES = (
 
 def wall_wear(case, contacts, vpz_ave: float) -> dict:
     """The wear of a single-particle run (``wear_map``) at the solids flow ``wear.solids_flow``.
-    ``contacts``: the events table over the window; ``vpz_ave``: the mean lifting velocity [m/s]."""
+    ``contacts``: the contacts' columns over the window; ``vpz_ave``: the mean lifting velocity [m/s]."""
     m_p = case.particle.density * math.pi * case.particle.diameter**3 / 6
     particles_per_s = case.wear.solids_flow * 1000.0 / 3600.0 / m_p
-    per_particle = len(contacts) / case.run.averaging_periods * case.frequency  # impacts a second
+    n = len(contacts["theta"])
+    per_particle = n / case.run.averaging_periods * case.frequency  # impacts a second
     impacts = particles_per_s * per_particle / vpz_ave if vpz_ave > 0 else math.nan
-    return wear_map(
-        case, contacts, impacts, np.full(len(contacts), m_p), np.full(len(contacts), case.particle.diameter)
-    )
+    return wear_map(case, contacts, impacts, np.full(n, m_p), np.full(n, case.particle.diameter))
 
 
 def swarm_wall_wear(case, contacts, masses, diameters) -> dict:
@@ -67,28 +66,26 @@ def wear_map(case, contacts, impacts: float, masses, diameters) -> dict:
     """Impacts per metre of riser per second (``impacts``), the mean impact speed [m/s] and angle
     [degree], the thinning rate per circumference sector (``sector_theta`` its centre in
     degrees, from +x in the riser's frame; ``thinning_mm_per_year``), its largest and its mean
-    over the circumference; each contact removes E m of wall, m its particle's mass."""
+    over the circumference; each contact removes E m of wall, m its particle's mass.
+    ``contacts``: their columns (a table or a dict of arrays)."""
     w = case.wear
     n_sec = w.sectors
     edges = np.linspace(-180.0, 180.0, n_sec + 1)
     centres = 0.5 * (edges[1:] + edges[:-1])
     speed = np.hypot(
-        contacts["impact_normal_speed"].to_numpy(), contacts["impact_tangential_speed"].to_numpy()
+        np.asarray(contacts["impact_normal_speed"]), np.asarray(contacts["impact_tangential_speed"])
     )
-    angle = contacts["impact_angle"].to_numpy()
+    angle = np.asarray(contacts["impact_angle"])
+    n = len(angle)
     eroded = erosion_ratio(case, speed, np.radians(angle), np.asarray(diameters)) * np.asarray(masses)
-    sector = np.clip(np.searchsorted(edges, contacts["theta"].to_numpy(), side="right") - 1, 0, n_sec - 1)
-    share = np.bincount(sector, weights=eroded, minlength=n_sec) / max(len(contacts), 1)  # kg per impact
+    sector = np.clip(np.searchsorted(edges, np.asarray(contacts["theta"]), side="right") - 1, 0, n_sec - 1)
+    share = np.bincount(sector, weights=eroded, minlength=n_sec) / max(n, 1)  # kg per impact
     area = math.pi * case.riser.diameter / n_sec  # m2 of wall per sector and metre of riser
-    thinning = (
-        impacts * share / (w.wall_density * area) * 1e3 * SECONDS_PER_YEAR
-        if len(contacts)
-        else np.zeros(n_sec)
-    )
+    thinning = impacts * share / (w.wall_density * area) * 1e3 * SECONDS_PER_YEAR if n else np.zeros(n_sec)
     return {
-        "impacts_per_metre_per_second": impacts if len(contacts) else 0.0,
-        "mean_impact_speed": float(speed.mean()) if len(contacts) else math.nan,
-        "mean_impact_angle": float(angle.mean()) if len(contacts) else math.nan,
+        "impacts_per_metre_per_second": impacts if n else 0.0,
+        "mean_impact_speed": float(speed.mean()) if n else math.nan,
+        "mean_impact_angle": float(angle.mean()) if n else math.nan,
         "max_thinning_mm_per_year": float(thinning.max()),
         "mean_thinning_mm_per_year": float(thinning.mean()),
         "model": w.model,
