@@ -247,7 +247,7 @@ class VibrationProfile:
             k = outside[0]
             raise ConfigError(
                 f"closure.vibration_shapes: the riser vibrates with A = {amplitude[k]:.4g} m at z = "
-                f"{elevations[k]:g} m, outside the table '{path}''s vibration amplitudes {lo:g} to {hi:g} m"
+                f"{elevations[k]:g} m, outside the table '{path}' (vibration amplitudes {lo:g} to {hi:g} m)"
             )
         steps = (
             np.rint((amplitude - lo) / (hi - lo) * cls.LEVELS).astype(np.int64)

@@ -200,9 +200,9 @@ def _slope(limiter, dl, dr):
 def face_fluxes(c, order, limiter, j, q_in, law, works, exts, fexts, dirss, ms, level, slopes, F):
     """The n + 1 face fluxes of state ``c``: the feed q_in at the foot, Godunov's flux of the MUSCL
     edge states inside (piecewise constant for order 1; the end cells and those beside a change of
-    level unsloped), Godunov's flux
-    against clear water at the top; cell i's flux function is that of its ``level`` (a face
-    between two levels: the Engquist-Osher flux f_L^+(u_l) + f_R^-(u_r))."""
+    level unsloped), Godunov's flux against clear water at the top; cell i's flux function is
+    that of its ``level`` (a face between two levels: the Engquist-Osher flux
+    f_L^+(u_l) + f_R^-(u_r))."""
     n = c.shape[0]
     slopes[0] = 0.0
     slopes[n - 1] = 0.0
