@@ -35,32 +35,21 @@ from orelift.config import load_case
 from orelift.riser import load_spec
 from orelift.riser.closure import drift_flux
 from orelift.riser.simulate import closure_of
+from orelift.swarm.packing import random_packing
 from orelift.swarm.simulate import simulate_swarm
 
 FLUX = 2.0  # j_m [m/s]
 
 
 def bump_positions(n: int, radius: float, pipe_radius: float, length: float, bump: float, rng) -> np.ndarray:
-    """Centres (n, 3) of equal spheres, non-overlapping (periodic in z) and inside the pipe, with
-    z distributed as 1 + bump sin(2 pi z / L): random sequential addition, z by the inverse CDF."""
+    """Centres (n, 3) of equal spheres (``random_packing``) with z distributed as
+    1 + bump sin(2 pi z / L), drawn by the inverse CDF."""
     zs = np.linspace(0.0, length, 4097)
     k = 2.0 * math.pi / length
     cdf = (zs - bump / k * (np.cos(k * zs) - 1.0)) / length
-    placed = np.empty((0, 3))
-    for count in range(n):
-        for _ in range(20_000):
-            rho = (pipe_radius - radius) * math.sqrt(rng.uniform())
-            phi = rng.uniform(0.0, 2.0 * math.pi)
-            z = float(np.interp(rng.uniform(), cdf, zs))
-            trial = np.array([rho * math.cos(phi), rho * math.sin(phi), z])
-            d = placed - trial
-            d[:, 2] -= length * np.floor(d[:, 2] / length + 0.5)
-            if not np.any(np.einsum("ij,ij->i", d, d) < (2.0 * radius) ** 2):
-                break
-        else:
-            raise ValueError(f"particle {count + 1} of {n} found no free place")
-        placed = np.vstack([placed, trial])
-    return placed
+    return random_packing(
+        np.full(n, radius), pipe_radius, length, rng, draw_z=lambda r: float(np.interp(r.uniform(), cdf, zs))
+    )
 
 
 def bump_phase(z: np.ndarray, length: float) -> np.ndarray:

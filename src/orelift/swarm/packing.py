@@ -17,10 +17,12 @@ def random_packing(
     length: float,
     rng: np.random.Generator,
     tries_per_particle: int = 20_000,
+    draw_z=None,
 ) -> np.ndarray:
     """Centres (N, 3), relative to the riser axis, z in [0, length), of spheres of ``radii`` that
-    neither overlap each other (across the periodic ends too) nor cross the wall. Raises
-    ValueError naming the particle and the solids fraction when one cannot be placed."""
+    neither overlap each other (across the periodic ends too) nor cross the wall; ``draw_z(rng)``
+    draws a trial's z (uniform by default). Raises ValueError naming the particle and the solids
+    fraction when one cannot be placed."""
     radii = np.asarray(radii, dtype=float)
     n = len(radii)
     if n and radii.max() >= pipe_radius:
@@ -37,7 +39,8 @@ def random_packing(
         for _ in range(tries_per_particle):
             rho = (pipe_radius - r) * math.sqrt(rng.uniform())
             phi = rng.uniform(0.0, 2.0 * math.pi)
-            trial = np.array([rho * math.cos(phi), rho * math.sin(phi), rng.uniform(0.0, length)])
+            z = rng.uniform(0.0, length) if draw_z is None else draw_z(rng)
+            trial = np.array([rho * math.cos(phi), rho * math.sin(phi), z])
             d = placed - trial
             d[:, 2] -= length * np.floor(d[:, 2] / length + 0.5)
             if not np.any(np.einsum("ij,ij->i", d, d) < (placed_r + r) ** 2):
