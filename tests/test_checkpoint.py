@@ -7,8 +7,10 @@ import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
+import zarr
 
 from orelift.config import ConfigError, load_case
+from orelift.core.contact_record import R_T_END, R_T_START
 from orelift.stores import open_result
 from orelift.swarm import checkpoint
 from orelift.swarm.simulate import SwarmRun, simulate_swarm
@@ -20,6 +22,7 @@ COLLIDING = {  # wall and pair contacts in one period
     "swarm.length": 0.3,
     "run.periods": 1,
 }
+WINDOW = 24  # output times a streamed run holds (40 a period)
 CASES = {
     "colliding": COLLIDING,
     "random walk": COLLIDING | {"forces.turbulent_dispersion": "pipe"},
@@ -63,9 +66,10 @@ def test_a_run_paused_anywhere_is_the_run_without_pauses(name, uninterrupted):
 @pytest.mark.parametrize("name", list(CASES))
 def test_a_run_resumed_from_its_checkpoint_is_the_run(tmp_path, name, uninterrupted):
     """Checkpoints every tenth of a period; the run is dropped after its third and resumed from
-    the folder (state from the checkpoint, samples from the store): the same result."""
+    the folder (state from the checkpoint, samples from the store): the same result. The run
+    holds WINDOW samples at once, streaming the rest and its closed contact records to its store."""
     case = load_case(None, CASES[name])
-    run = SwarmRun.start(case)
+    run = SwarmRun.start(case, window=WINDOW)
     seen = []
 
     def stop_after_three(r):
@@ -108,7 +112,7 @@ def stopped_after_first_checkpoint(folder, periods):
     with pytest.raises(KeyboardInterrupt):
         checkpoint.run_checkpointed(
             folder,
-            SwarmRun.start(case),
+            SwarmRun.start(case, window=WINDOW),
             case,
             ("p", periods),
             lambda r: (folder / "checkpoint.npz").exists() and stop(),
@@ -137,12 +141,29 @@ def test_missing_or_corrupt_checkpoints_are_named(tmp_path):
         checkpoint.resume_run(tmp_path)
 
 
-def test_the_interrupted_store_is_a_swarm_store(tmp_path):
-    """xarray opens the store of a run stopped after its first checkpoint."""
-    stopped_after_first_checkpoint(tmp_path, 0.3)
+def test_the_interrupted_store_is_a_swarm_store(tmp_path, uninterrupted):
+    """xarray opens the store of a run stopped after its first checkpoint; its samples and its
+    closed wall and pair contact records so far are there, those of the uninterrupted run."""
+    stopped_after_first_checkpoint(tmp_path, 0.6)
     ds = xr.open_zarr(tmp_path / "swarm.zarr", consolidated=False)
-    assert json.loads(ds.attrs["summary_json"])["status"] == "interrupted"
+    summary = json.loads(ds.attrs["summary_json"])
+    assert summary["status"] == "interrupted"
     assert ds.sizes["particle"] == 40
+    reference = uninterrupted["colliding"]
+    written = summary["samples_written"]
+    assert written > WINDOW  # more than the run holds at once
+    assert np.array_equal(ds["x"][:, :written].to_numpy(), reference.dataset["x"][:, :written].to_numpy())
+    for group, table, column in (
+        ("wall_records", reference.wall_contacts, "particle"),
+        ("pair_records", reference.pair_contacts, "particle_i"),
+    ):
+        records = zarr.open_group(tmp_path / "swarm.zarr", mode="r")[group]
+        n = summary[f"{group[:4]}_records_written"]
+        assert 0 < n == records["particle"].shape[0] < len(table)
+        starts = records["records"][:, R_T_START]
+        assert np.isfinite(records["records"][:, R_T_END]).all()  # closed
+        holder = table.set_index("t_start")[column]  # each a contact of the run, by its start
+        assert np.array_equal(holder.loc[starts].to_numpy(), records["particle"][:])
 
 
 # a CLI run with a fault: killed (SIGKILL) halfway through writing its k-th checkpoint, or right
@@ -176,6 +197,8 @@ elif fault == "samples":
         if calls[0] == k:
             die()
     zarr.Array.__setitem__ = set_then_die
+from orelift.swarm import stream
+stream.WINDOW = 24  # a few flushes of the samples a period
 from orelift.cli import main
 sys.argv = ["orelift", *sys.argv[3:]]
 main()

@@ -12,8 +12,9 @@ from conftest import VACUUM
 from orelift.config import ConfigError, load_case
 from orelift.physics.contact import equivalent_modulus, hertz_contact_time
 from orelift.simulate import simulate
+from orelift.swarm.checkpoint import run_checkpointed
 from orelift.swarm.result import open_swarm
-from orelift.swarm.simulate import simulate_swarm
+from orelift.swarm.simulate import SwarmRun, simulate_swarm
 
 D_P, RHO_P = 0.015, 2000.0
 METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
@@ -458,10 +459,11 @@ def test_a_member_out_of_reach_leaves_its_group():
     assert not released.any()
 
 
-def test_full_contact_records_are_given_room(monkeypatch):
+def test_full_contact_records_are_given_room(monkeypatch, tmp_path):
     """A macro step that fills a particle's contact records is put back and redone with twice the
     room: starting from one record per particle gives the run that had room from the start, bit
-    for bit (the saved and restored stepper state is the whole state)."""
+    for bit (the saved and restored stepper state is the whole state), and so does a streamed run
+    (``orelift.swarm.stream``) that also moves its records to its store as they close."""
     case = load_case(
         None,
         {
@@ -473,13 +475,18 @@ def test_full_contact_records_are_given_room(monkeypatch):
         },
     )
     roomy = simulate_swarm(case)
-    monkeypatch.setattr("orelift.swarm.simulate.swarm_event_capacity", lambda c: 1)
+    monkeypatch.setattr("orelift.swarm.simulate.swarm_event_capacity", lambda c, share=1.0: 1)
     tight = simulate_swarm(case)
-    assert roomy.ok and tight.ok and len(roomy.pair_contacts) > 40 and len(roomy.wall_contacts) > 40
-    assert np.array_equal(roomy.dataset["x"].to_numpy(), tight.dataset["x"].to_numpy())
-    assert roomy.pair_contacts.equals(tight.pair_contacts) and roomy.wall_contacts.equals(tight.wall_contacts)
-    assert roomy.timing["particle_steps"] == tight.timing["particle_steps"]
-    assert roomy.timing["macro_steps"] == tight.timing["macro_steps"]
+    streamed = SwarmRun.start(case, window=16)
+    run_checkpointed(tmp_path, streamed, case, None)
+    for other in (tight, streamed.finish()):
+        assert roomy.ok and other.ok and len(roomy.pair_contacts) > 40 and len(roomy.wall_contacts) > 40
+        assert np.array_equal(roomy.dataset["x"].to_numpy(), other.dataset["x"].to_numpy())
+        assert roomy.pair_contacts.equals(other.pair_contacts) and roomy.wall_contacts.equals(
+            other.wall_contacts
+        )
+        assert roomy.timing["particle_steps"] == other.timing["particle_steps"]
+        assert roomy.timing["macro_steps"] == other.timing["macro_steps"]
 
 
 def test_a_contact_between_groups_is_redone_from_its_onset():

@@ -285,7 +285,7 @@ def _run_swarm(
     case, out: Path, json_out: bool, force: bool, debug: bool, every: str | None, resuming: bool = False
 ) -> None:
     from orelift.result import write_atomic
-    from orelift.swarm import checkpoint, figures
+    from orelift.swarm import checkpoint, figures, stream
     from orelift.swarm.simulate import SwarmRun
 
     try:
@@ -300,14 +300,13 @@ def _run_swarm(
                     debug,
                 )
             _refuse_earlier_results(out / "swarm.zarr", force, debug)
-            run = SwarmRun.start(case)
+            run = SwarmRun.start(case, window=stream.WINDOW)
     except ConfigError as exc:
         _fail(str(exc), debug)
     with _swarm_progress(run, json_out) as progress:
         checkpoint.run_checkpointed(out, run, case, period, progress)
-    result = run.finish()
+    result = run.finish()  # the finished store in place of the streamed one
     summary = result.summary()
-    result.save(out / "swarm.zarr")
     checkpoint.forget_checkpoint(out)
     write_atomic(out / "summary.json", lambda tmp: Path(tmp).write_text(json.dumps(summary, indent=2)))
     pictures = [

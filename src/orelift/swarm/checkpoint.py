@@ -20,6 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import zarr
 
 from orelift import __version__
 from orelift.config import Case, ConfigError, from_toml, to_toml
@@ -65,6 +66,9 @@ def save_checkpoint(folder: Path, run: SwarmRun, case: Case, every: tuple[str, f
         "config_toml": to_toml(case),
         "t": run.t,
         "samples_done": run.samples_done,
+        "base": run.base,
+        "window": run.samples.shape[1],
+        "written": list(run.written),
         "integrate_s": run.wall,
         "record_capacity": run.events.shape[1],
         "every": list(every),
@@ -108,7 +112,11 @@ def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case, 
     restore_folder(store)  # where a kill left it aside while the finished store was put in place
     if not store.is_dir():
         raise ConfigError(f"--resume {folder}: the run's store {stream.STORE} is missing: cannot resume")
-    run = SwarmRun.start(started)
+    if "wall_records" not in zarr.open_group(store, mode="r"):
+        raise ConfigError(
+            f"--resume {folder}: the run has finished (its result is {stream.STORE}): nothing to resume"
+        )
+    run = SwarmRun.start(started, window=meta["window"])
     for name in STATE_ARRAYS:
         if name in ("events", "pair_events"):  # the records written, in their room
             records = getattr(run, name)
@@ -121,7 +129,8 @@ def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case, 
     run.flow = tuple(arrays[f"flow_{i}"] for i in range(len(run.flow)))
     run.started = True
     run.wall = float(meta["integrate_s"])
-    stream.read_samples(store, run, int(meta["samples_done"]))
+    run.base, run.written, run.store = int(meta["base"]), tuple(meta["written"]), store
+    stream.reopen(run)
     unit, amount = meta["every"]
     return run, started, (unit, float(amount))
 
@@ -139,7 +148,9 @@ def run_checkpointed(
     duration = run.case.duration
     unit, amount = every or ("s", float("inf"))
     span = amount * run.case.period if unit == "p" else float("inf")
-    written = run.samples_done if run.started else None  # a resumed run's store has them
+    if run.store is None:
+        run.store = folder / stream.STORE
+        stream.create_store(run.store, run)
     next_t = run.t + span
     last_wall = time.perf_counter()
     tick = duration / 200.0
@@ -151,14 +162,12 @@ def run_checkpointed(
             progress(run)
         due = run.t >= next_t or (unit == "s" and time.perf_counter() - last_wall >= amount)
         if every is not None and due and not run.done:
-            if written is None:
-                stream.create_store(folder / stream.STORE, run)
-                written = 0
-            stream.append_samples(folder / stream.STORE, run, written)
-            written = run.samples_done
+            stream.flush(run)
             save_checkpoint(folder, run, case, every)
             next_t = run.t + span
             last_wall = time.perf_counter()
+        elif run.filled >= 0.5 and not run.done:
+            stream.flush(run)
 
 
 def forget_checkpoint(folder: Path) -> None:

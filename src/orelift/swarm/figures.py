@@ -16,9 +16,11 @@ from matplotlib.collections import EllipseCollection
 
 
 def _frame(ds, i: int, length: float):
-    """Riser-frame centres at time index i: x - x_c, y - y_c, z wrapped into the section."""
-    z = ds["z"].to_numpy()[:, i]
-    return ds["x_rel"].to_numpy()[:, i], ds["y_rel"].to_numpy()[:, i], z - length * np.floor(z / length)
+    """Riser-frame centres at time index i: x - x_c, y - y_c, z wrapped into the section (only
+    that sample read, from a store too)."""
+    at = ds[["x_rel", "y_rel", "z"]].isel(time=i)
+    z = at["z"].to_numpy()
+    return at["x_rel"].to_numpy(), at["y_rel"].to_numpy(), z - length * np.floor(z / length)
 
 
 def _discs(ax, u, v, diameters):

@@ -22,8 +22,8 @@ from orelift.analysis.wear import swarm_wall_wear
 from orelift.config import Case, to_toml
 from orelift.core import contact_record as cr
 from orelift.core import status
-from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START, ST_N_EV
-from orelift.core.params import S_SPIN, riser_motion
+from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START
+from orelift.core.params import N_SAMPLE, S_SPIN, riser_motion
 from orelift.result import events_table, json_ready, motion_provenance, replace_folder
 from orelift.simulate import merge_contact_states
 from orelift.swarm import cluster as pc
@@ -59,15 +59,14 @@ PAIR_COLUMNS = {
     "axis_distance": (pc.PE_R, "m", "distance of the contact point from the riser axis"),
 }
 RADIAL_BINS = 10  # annuli of the radial concentration profile
+BLOCK = 16  # particles read at a time from a finished run's trajectories (their whole length)
+SAMPLED = ("x", "y", "z", "vx", "vy", "vz")  # the samples' first six columns
 PERCENTILES = (5, 95)
 
 
-def pair_table(pair_events: np.ndarray, n_pair: np.ndarray) -> pd.DataFrame:
-    rows = (
-        np.concatenate([pair_events[i, : n_pair[i]] for i in range(len(n_pair))])
-        if len(n_pair)
-        else np.empty((0, pc.N_PAIR_FIELDS))
-    )
+def pair_table(rows: np.ndarray) -> pd.DataFrame:
+    """The pair contacts of ``rows`` (records, in the order of the particles that hold them)
+    sorted by their start (ties in that order)."""
     rows = rows[np.argsort(rows[:, cr.R_T_START], kind="stable")]
     cols = {name: rows[:, col] for name, (col, _, _) in PAIR_COLUMNS.items()}
     for name in ("particle_i", "particle_j", "steps"):
@@ -76,19 +75,19 @@ def pair_table(pair_events: np.ndarray, n_pair: np.ndarray) -> pd.DataFrame:
     return pd.DataFrame(cols)
 
 
-def wall_table(cases: list[Case], events: np.ndarray, st: np.ndarray) -> pd.DataFrame:
-    """Every particle's wall contacts (``orelift.result.events_table``), with its number."""
+def wall_table(cases: list[Case], records: list[np.ndarray]) -> pd.DataFrame:
+    """Every particle's wall contacts (``orelift.result.events_table``; ``records[i]``: particle
+    i's), with its number."""
     frames = []
-    for i, c in enumerate(cases):
-        n_ev = int(st[i, ST_N_EV])
-        if n_ev:
-            table = events_table(c, events[i, :n_ev])
+    for i, (c, rows) in enumerate(zip(cases, records)):
+        if len(rows):
+            table = events_table(c, rows)
             table.insert(0, "particle", i)
             frames.append(table)
     return (
         pd.concat(frames, ignore_index=True)
         if frames
-        else events_table(cases[0], events[0, :0]).assign(particle=0)
+        else events_table(cases[0], records[0][:0]).assign(particle=0)
     )
 
 
@@ -102,50 +101,91 @@ def spread(values) -> dict:
     return {"mean": float(v.mean()), "p5": float(lo), "p95": float(hi)}
 
 
-def radial_profile(case: Case, r: np.ndarray, volumes: np.ndarray) -> pd.DataFrame:
+def radial_profile(case: Case, held: np.ndarray, window_samples: int) -> pd.DataFrame:
     """Time-averaged solids fraction in annuli of the pipe (each particle's volume counted in the
-    annulus of its centre), from the axis distances ``r`` (particle, time) over the window."""
+    annulus of its centre at each of the window's ``window_samples`` samples: ``held``, from
+    ``particle_pass``)."""
     radius = case.riser.diameter / 2
     edges = np.linspace(0.0, radius, RADIAL_BINS + 1)
-    held = np.zeros(RADIAL_BINS)
-    for i in range(r.shape[0]):
-        counts, _ = np.histogram(r[i], bins=edges)
-        held += counts * volumes[i]
     shell = np.pi * (edges[1:] ** 2 - edges[:-1] ** 2) * case.swarm.length
     return pd.DataFrame(
         {
             "r_inner": edges[:-1],
             "r_outer": edges[1:],
             "r_over_R": 0.5 * (edges[:-1] + edges[1:]) / radius,
-            "solids_fraction": held / max(r.shape[1], 1) / shell,
+            "solids_fraction": held / max(window_samples, 1) / shell,
         }
     )
 
 
-def per_particle_metrics(
-    case: Case, t: np.ndarray, samples: np.ndarray, events: np.ndarray, st: np.ndarray
-) -> pd.DataFrame:
-    """The metrics (30)-(34) of every particle, from its samples and the states at its contacts."""
+def particle_metrics(case: Case, t: np.ndarray, state: np.ndarray, events: np.ndarray) -> dict:
+    """The metrics (30)-(34) of one particle, from its sampled positions and velocities ``state``
+    (time, 6) and the states at its contacts (its wall contact records ``events``)."""
+    samples = np.zeros((len(t), N_SAMPLE))
+    samples[:, :6] = state
+    ti, yi = merge_contact_states(t, samples, events)
+    riser = np.column_stack(riser_motion(case, ti, yi[:, 2]))
+    series = Series(
+        t=ti, x_rel=yi[:, 0] - riser[:, 0], vx_rel=yi[:, 3] - riser[:, 2], vx=yi[:, 3], vz=yi[:, 5]
+    )
+    m, drift = compute_metrics(
+        series,
+        events[:, E_T_START],
+        case.duration,
+        case.period,
+        case.averaging_periods,
+        case.phase0,
+        case.riser.diameter,
+        case.riser.axial_velocity,
+    )
+    return {k: m[k] for k in METRIC_NAMES} | {"settle_drift": drift}
+
+
+def particle_blocks(ds: xr.Dataset, names: tuple[str, ...]):
+    """(first particle, {name: (particles, time) array}) for BLOCK particles at a time: what a
+    finished run reads of its trajectories, in memory or from its store (C-ordered either way,
+    so that the sums over them are the same bit for bit)."""
+    for a in range(0, ds.sizes["particle"], BLOCK):
+        block = ds.isel(particle=slice(a, a + BLOCK))
+        yield a, {name: np.ascontiguousarray(block[name].to_numpy()) for name in names}  # one layout
+
+
+@dataclass
+class ParticlePass:
+    """What the ensemble metrics need of every trajectory, gathered in one pass over the
+    particles (``particle_pass``)."""
+
+    z_edges: np.ndarray  # (particle, averaging periods + 1): the elevation at the periods' edges
+    annuli: np.ndarray  # the particles' volumes summed over the window's samples, per annulus
+    window_samples: int
+    per_particle: pd.DataFrame | None  # the metrics (30)-(34) of each particle (with the flow)
+
+
+def window_edges(case: Case) -> np.ndarray:
+    """The times that bound the averaging window's periods."""
+    return case.window_start + case.period * np.arange(case.averaging_periods + 1)
+
+
+def particle_pass(case: Case, ds: xr.Dataset, walls: list[np.ndarray]) -> ParticlePass:
+    t = ds["time"].to_numpy()
+    edges = window_edges(case)
+    bins = np.linspace(0.0, case.riser.diameter / 2, RADIAL_BINS + 1)
+    window = t >= case.window_start
+    volumes = np.pi / 6 * ds["diameter"].to_numpy() ** 3
+    lifted = case.riser.axial_velocity > 0  # the metrics (30)-(34) need the flow
+    z_edges = np.empty((ds.sizes["particle"], len(edges)))
+    annuli = np.zeros(RADIAL_BINS)
     rows = []
-    for i in range(samples.shape[0]):
-        ev = events[i, : int(st[i, ST_N_EV])]
-        ti, yi = merge_contact_states(t, samples[i], ev)
-        riser = np.column_stack(riser_motion(case, ti, yi[:, 2]))
-        series = Series(
-            t=ti, x_rel=yi[:, 0] - riser[:, 0], vx_rel=yi[:, 3] - riser[:, 2], vx=yi[:, 3], vz=yi[:, 5]
-        )
-        m, drift = compute_metrics(
-            series,
-            ev[:, E_T_START],
-            case.duration,
-            case.period,
-            case.averaging_periods,
-            case.phase0,
-            case.riser.diameter,
-            case.riser.axial_velocity,
-        )
-        rows.append({k: m[k] for k in METRIC_NAMES} | {"settle_drift": drift})
-    return pd.DataFrame(rows)
+    for a, v in particle_blocks(ds, SAMPLED + ("x_rel", "y_rel")):
+        r = np.hypot(v["x_rel"], v["y_rel"])[:, window]
+        for b in range(len(r)):
+            z_edges[a + b] = np.interp(edges, t, v["z"][b])
+            counts, _ = np.histogram(r[b], bins=bins)
+            annuli += counts * volumes[a + b]
+            if lifted:
+                state = np.column_stack([v[name][b] for name in SAMPLED])
+                rows.append(particle_metrics(case, t, state, walls[a + b]))
+    return ParticlePass(z_edges, annuli, int(window.sum()), pd.DataFrame(rows) if lifted else None)
 
 
 @dataclass
@@ -275,33 +315,24 @@ def build_swarm_dataset(case: Case, cases: list[Case], t: np.ndarray, samples: n
     return ds
 
 
-def mean_velocity(t: np.ndarray, z: np.ndarray, a: float, b: float) -> float:
-    """The particles' mean axial velocity over (a, b): their mean rise (z, unwrapped, at the
-    samples) over the time, exact where a and b are sample times (a mean of the sampled
-    velocities misses the impacts' jumps between samples)."""
-    rise = [np.interp(b, t, zi) - np.interp(a, t, zi) for zi in z]
-    return float(np.mean(rise) / (b - a))
-
-
 def ensemble_metrics(
-    case: Case, ds: xr.Dataset, walls: pd.DataFrame, pairs: pd.DataFrame, per_particle: pd.DataFrame | None
+    case: Case, ds: xr.Dataset, walls: pd.DataFrame, pairs: pd.DataFrame, gathered: ParticlePass
 ) -> dict:
-    """Over the averaging window: the mean solids velocity (transport velocity, ``mean_velocity``)
-    and its ratio to U, per period too; the solids flux; the per-particle metrics as
-    distributions; wall and pair collisions per particle per period; the impact speeds. In still
-    fluid (U = 0) the settling velocity is also given in the frame of zero net volume flux (eps
-    times the slip)."""
+    """Over the averaging window: the mean solids velocity (transport velocity: the particles'
+    mean rise, z unwrapped, between the window's edges over the time, exact where the edges are
+    sample times, where a mean of the sampled velocities would miss the impacts' jumps) and its
+    ratio to U, per period too; the solids flux; the per-particle metrics as distributions; wall
+    and pair collisions per particle per period; the impact speeds. In still fluid (U = 0) the
+    settling velocity is also given in the frame of zero net volume flux (eps times the slip)."""
     n = ds.sizes["particle"]
-    t = ds["time"].to_numpy()
-    z = ds["z"].to_numpy()
     t0, periods = case.window_start, case.averaging_periods
     U = case.riser.axial_velocity
     volumes = np.pi / 6 * ds["diameter"].to_numpy() ** 3
     fraction = float(volumes.sum() / (np.pi * (case.riser.diameter / 2) ** 2 * case.swarm.length))
     rho_s = float((volumes * ds["density"].to_numpy()).sum() / volumes.sum())
-    edges = t0 + case.period * np.arange(periods + 1)
-    v_s = mean_velocity(t, z, edges[0], edges[-1])
-    per_period = [mean_velocity(t, z, a, b) for a, b in zip(edges[:-1], edges[1:])]
+    edges, z = window_edges(case), gathered.z_edges
+    v_s = float(np.mean(z[:, -1] - z[:, 0]) / (edges[-1] - edges[0]))
+    per_period = [float(np.mean(z[:, k + 1] - z[:, k]) / (edges[k + 1] - edges[k])) for k in range(periods)]
     wall_w = walls[walls["t_start"] >= t0]
     pair_w = pairs[pairs["t_start"] >= t0]
     out = {
@@ -318,8 +349,8 @@ def ensemble_metrics(
     }
     if U == 0:
         out["settling_velocity_zero_flux_frame"] = -(1.0 - fraction) * v_s
-    if per_particle is not None:
-        out["per_particle"] = {k: spread(per_particle[k]) for k in METRIC_NAMES}
+    if gathered.per_particle is not None:
+        out["per_particle"] = {k: spread(gathered.per_particle[k]) for k in METRIC_NAMES}
     return out
 
 
@@ -335,10 +366,21 @@ def swarm_wear(case: Case, ds: xr.Dataset, walls: pd.DataFrame, metrics: dict) -
     return wear
 
 
-def add_section_series(case: Case, ds: xr.Dataset, series: np.ndarray) -> None:
+SECTION_SERIES = (  # the coupled section's rows at the samples: (name, column, units, long name)
+    ("section_pressure_gradient", sec.SE_G, "Pa/m", "-dp/dz, mean over the section"),
+    ("section_friction_gradient", sec.SE_FRICTION, "Pa/m", "the fluid's wall friction 4 tau_w / D"),
+    ("section_fluid_velocity", sec.SE_FLUID_VELOCITY, "m/s", "the fluid's mean interstitial velocity"),
+)
+
+
+def add_section_series(case: Case, ds: xr.Dataset, series: np.ndarray | None) -> None:
     """The two-way coupled section's values at the output times (``orelift.swarm.section``): the
     prescribed flux, the pressure gradient, its friction part and the fluid's mean velocity held
-    there, and the solids' volume-weighted mean axial velocity."""
+    there (``series``, or None where ``ds`` has them: a streamed store), and the solids'
+    volume-weighted mean axial velocity."""
+    if series is not None:
+        for name, col, units, long_name in SECTION_SERIES:
+            ds[name] = ("time", series[:, col], {"units": units, "long_name": long_name})
     volumes = ds["diameter"].to_numpy() ** 3
     t = ds["time"].to_numpy()
     table = case.flow.table()
@@ -347,58 +389,52 @@ def add_section_series(case: Case, ds: xr.Dataset, series: np.ndarray) -> None:
         np.interp(t, table[0], table[1]),
         {"units": "m/s", "long_name": f"prescribed {case.flow.control}"},
     )
-    for name, col, units, long_name in (
-        ("section_pressure_gradient", sec.SE_G, "Pa/m", "-dp/dz, mean over the section"),
-        ("section_friction_gradient", sec.SE_FRICTION, "Pa/m", "the fluid's wall friction 4 tau_w / D"),
-        ("section_fluid_velocity", sec.SE_FLUID_VELOCITY, "m/s", "the fluid's mean interstitial velocity"),
-    ):
-        ds[name] = ("time", series[:, col], {"units": units, "long_name": long_name})
+    solids = np.zeros(len(t))
+    for a, v in particle_blocks(ds, ("vz",)):
+        solids += volumes[a : a + len(v["vz"])] @ v["vz"]
     ds["section_solids_velocity"] = (
         "time",
-        volumes @ ds["vz"].to_numpy() / volumes.sum(),
+        solids / volumes.sum(),
         {"units": "m/s", "long_name": "the solids' volume-weighted mean axial velocity"},
     )
 
 
 def finish_swarm(
-    case,
-    cases,
-    code,
-    t_final,
-    t_out,
-    samples,
-    events,
-    st,
-    pair_events,
-    n_pair,
-    counters,
-    diagnostics,
-    wall,
-    flow,
+    case: Case,
+    cases: list[Case],
+    code: int,
+    t_final: float,
+    ds: xr.Dataset,
+    wall_records: list[np.ndarray],
+    pair_records: np.ndarray,
+    counters: np.ndarray,
+    diagnostics: np.ndarray,
+    wall: float,
+    flow: tuple,
+    series: np.ndarray | None = None,
 ) -> SwarmResult:
-    done = np.all(np.isfinite(samples[:, :, 0]), axis=0)
-    t = t_out[done]
-    samples = samples[:, done]
-    ds = build_swarm_dataset(case, cases, t, samples)
+    """The result of a run from its trajectories ``ds`` (in memory, or read lazily from its
+    store), ``wall_records[i]`` (particle i's wall contact records), ``pair_records`` (the pair
+    contact records in the order of the particles that hold them), the coupled section's
+    ``series`` at the samples (None where ``ds`` has them) and the integration's counters."""
     coupled = case.flow.control != "velocity"
     if coupled:
-        add_section_series(case, ds, flow[8][done])
+        add_section_series(case, ds, series)
     ds["steps"] = (
         "particle",
         counters[:, C_STEPS],
         {"long_name": "accepted steps (own stepper and in groups)"},
     )
-    walls = wall_table(cases, events, st)
-    pairs = pair_table(pair_events, n_pair)
+    walls = wall_table(cases, wall_records)
+    pairs = pair_table(pair_records)
     name = status.NAMES[code]
     metrics = per_particle = profile = wear = None
     if code == status.OK:
-        lifted = case.riser.axial_velocity > 0  # the metrics (30)-(34) and the wear need the flow
-        per_particle = per_particle_metrics(case, t, samples, events, st) if lifted else None
-        metrics = ensemble_metrics(case, ds, walls, pairs, per_particle)
-        wear = swarm_wear(case, ds, walls, metrics) if lifted else None
-        r = np.hypot(ds["x_rel"].to_numpy(), ds["y_rel"].to_numpy())[:, t >= case.window_start]
-        profile = radial_profile(case, r, np.pi / 6 * ds["diameter"].to_numpy() ** 3)
+        gathered = particle_pass(case, ds, wall_records)
+        per_particle = gathered.per_particle
+        metrics = ensemble_metrics(case, ds, walls, pairs, gathered)
+        wear = swarm_wear(case, ds, walls, metrics) if per_particle is not None else None
+        profile = radial_profile(case, gathered.annuli, gathered.window_samples)
         if coupled:
             rho_solid = float(np.average(ds["density"], weights=ds["diameter"] ** 3))
             metrics["section"] = sec.section_report(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -32,12 +33,13 @@ from orelift.core.params import (
 from orelift.physics.history import N_HS
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
 from orelift.simulate import output_times
+from orelift.swarm import stream
 from orelift.swarm.cluster import N_PAIR_FIELDS
 from orelift.swarm.driver import N_DIAGNOSTICS, local_voidage, run_swarm, set_voidage
 from orelift.swarm.pair import pair_material
 from orelift.swarm.population import initial_positions, population
-from orelift.swarm.result import SwarmResult, finish_swarm
-from orelift.swarm.section import flow_arrays, flux_case
+from orelift.swarm.result import SwarmResult, build_swarm_dataset, finish_swarm
+from orelift.swarm.section import U_ROW, flow_arrays, flux_case
 
 
 def particle_case(case: Case, diameter: float, density: float, position, velocity) -> Case:
@@ -141,7 +143,7 @@ class SwarmRun:
     motion: np.ndarray
     y0: np.ndarray
     t_out: np.ndarray
-    samples: np.ndarray
+    samples: np.ndarray  # the samples of output times base, base + 1, ... (every one, or a window)
     events: np.ndarray
     pair_events: np.ndarray
     n_pair: np.ndarray
@@ -164,10 +166,15 @@ class SwarmRun:
     started: bool = False  # run_swarm has set the steppers up (it resumes from then on)
     code: int = 0
     wall: float = 0.0  # integration wall time [s]
+    base: int = 0  # the output time of the samples' first row
+    store: Path | None = None  # where the samples and closed contact records go (``orelift.swarm.stream``)
+    written: tuple[int, int] = (0, 0)  # the wall and pair contact records in the store
 
     @classmethod
-    def start(cls, case: Case, positions=None, velocities=None) -> SwarmRun:
-        """The run of ``case`` at t = 0 (``simulate_swarm``'s arguments)."""
+    def start(cls, case: Case, positions=None, velocities=None, window: int | None = None) -> SwarmRun:
+        """The run of ``case`` at t = 0 (``simulate_swarm``'s arguments), holding the samples of
+        ``window`` output times at once (all of them if None; a streamed run's, ``run_checkpointed``,
+        are written to its store as they fill) and its contact records for as long."""
         if case.flow.control != "velocity":  # released at rest in the flow the flux gives at t = 0
             d, _ = population(case)
             section = np.pi * (case.riser.diameter / 2) ** 2 * case.swarm.length
@@ -178,6 +185,7 @@ class SwarmRun:
         sampled = case.model_copy(deep=True)
         sampled.run.__dict__.update(samples_per_period=case.swarm.samples_per_period, output_step=None)
         t_out, _ = output_times(sampled)
+        rows = len(t_out) if window is None else min(window, len(t_out))
         slab = fraction_slab(case, diameters)
         voidage_on = o[O_VOIDAGE] != VOIDAGE_NONE
         mixture = (
@@ -194,7 +202,7 @@ class SwarmRun:
             set_voidage(eps, rho_solid, voidage_on, mixture, p_all)
         macro = case.swarm.macro_step or case.period / 50.0
         pt, ct = case.particle, case.contact
-        capacity = swarm_event_capacity(case)
+        capacity = swarm_event_capacity(case, rows / len(t_out))
         return cls(
             case=case,
             cases=cases,
@@ -204,7 +212,7 @@ class SwarmRun:
             motion=motion,
             y0=y0,
             t_out=t_out,
-            samples=np.full((n, len(t_out), N_SAMPLE), np.nan),
+            samples=np.full((n, rows, N_SAMPLE), np.nan),
             events=np.empty((n, capacity, N_EVENT_FIELDS)),
             pair_events=np.full((n, capacity, N_PAIR_FIELDS), np.nan),
             n_pair=np.zeros(n, dtype=np.int64),
@@ -218,7 +226,7 @@ class SwarmRun:
             hist=np.tile(history_table(case), (n, 1, 1)),  # each particle's own history modes
             clock=np.array([0.0, macro, 0.0, np.inf]),
             walk=np.zeros((n, N_WALK)),  # the particles' random walks (forces.turbulent_dispersion)
-            flow=flow_arrays(case, n, len(t_out), rho_solid, slab),  # the two-way coupled section
+            flow=flow_arrays(case, n, rows, rho_solid, slab),  # the two-way coupled section
             material=pair_material(
                 pt.youngs_modulus,
                 pt.poisson_ratio,
@@ -246,17 +254,53 @@ class SwarmRun:
     @property
     def samples_done(self) -> int:
         """How many output times every particle has been sampled at."""
-        return int(self.st[:, ST_I_OUT].min())
+        return self.base + int(self.st[:, ST_I_OUT].min())
+
+    @property
+    def t_window(self) -> np.ndarray:
+        """The output times of the samples' rows."""
+        return self.t_out[self.base : self.base + self.samples.shape[1]]
+
+    @property
+    def pause_limit(self) -> float:
+        """The latest pause that the samples' rows cover (a macro step ends after a pause, the
+        shortest by less than a macro step; infinite where they reach the end)."""
+        t = self.t_window
+        return np.inf if self.base + len(t) == len(self.t_out) else float(t[-1]) - 2.0 * self.macro
+
+    @property
+    def filled(self) -> float:
+        """The largest share of its room that the samples or a particle's contact records fill."""
+        wall = self.st[:, ST_N_EV].max() / self.events.shape[1]
+        pair = self.n_pair.max() / self.pair_events.shape[1]
+        return max((self.samples_done - self.base) / self.samples.shape[1], wall, pair)
 
     @property
     def contacts(self) -> int:
-        """The wall and pair contact records so far."""
-        return int(self.st[:, ST_N_EV].sum() + self.n_pair.sum())
+        """The wall and pair contact records so far (held, and in the store)."""
+        return int(self.st[:, ST_N_EV].sum() + self.n_pair.sum()) + sum(self.written)
+
+    def shift(self, rows: int) -> None:
+        """Drop the first ``rows`` samples (in the store now), and the coupled section's series
+        rows with them: the rows after them move to the front."""
+        if rows <= 0:
+            return
+        self.samples[:] = np.roll(self.samples, -rows, axis=1)
+        self.samples[:, -rows:] = np.nan
+        self.st[:, ST_I_OUT] -= rows
+        if self.case.flow.control != "velocity":
+            series, sums = self.flow[8], self.flow[7]
+            series[:] = np.roll(series, -rows, axis=0)
+            series[-rows:] = np.nan
+            sums[U_ROW] -= rows
+        self.base += rows
 
     def advance(self, t_pause: float = np.inf) -> None:
         """Integrate on to the end of the first macro step that reaches ``t_pause`` (or to the end,
-        or a failure): the macro steps are those of the run without pauses."""
-        self.clock[3] = t_pause
+        or a failure, or the last pause that the samples' rows cover): the macro steps are those of
+        the run without pauses."""
+        self.clock[3] = min(t_pause, self.pause_limit)
+        window = self.t_window
         w0 = time.perf_counter()
         while True:
             code, _ = run_swarm(
@@ -269,7 +313,7 @@ class SwarmRun:
                 self.p_all,
                 self.o,
                 self.motion,
-                self.t_out,
+                window,
                 self.samples,
                 self.events,
                 self.counters,
@@ -301,30 +345,39 @@ class SwarmRun:
             self.events, self.pair_events = doubled(self.events, 0.0), doubled(self.pair_events, np.nan)
         self.code = int(code)
         self.wall += time.perf_counter() - w0
+        if self.pause_limit < np.inf and self.st[:, ST_I_OUT].max() >= len(window):
+            raise RuntimeError(f"the swarm's samples overran their {len(window)} rows at t = {self.t}")
 
     def finish(self) -> SwarmResult:
-        """The result of the run as far as it went."""
+        """The result of the run as far as it went (a streamed run's in its store,
+        ``orelift.swarm.stream.finish_store``)."""
+        if self.store is not None:
+            return stream.finish_store(self)
+        done = self.samples_done
+        ds = build_swarm_dataset(self.case, self.cases, self.t_out[:done], self.samples[:, :done])
+        n = len(self.cases)
+        walls = [self.events[i, : int(self.st[i, ST_N_EV])] for i in range(n)]
+        pairs = np.concatenate([self.pair_events[i, : self.n_pair[i]] for i in range(n)])
         return finish_swarm(
             self.case,
             self.cases,
             self.code,
             self.t,
-            self.t_out,
-            self.samples,
-            self.events,
-            self.st,
-            self.pair_events,
-            self.n_pair,
+            ds,
+            walls,
+            pairs,
             self.counters,
             self.diagnostics,
             self.wall,
             self.flow,
+            self.flow[8][:done],
         )
 
 
-def swarm_event_capacity(case: Case) -> int:
-    """Wall and pair contact records kept per particle at first (a run doubles them as it needs)."""
-    return int(10 * case.duration / case.period) + 20
+def swarm_event_capacity(case: Case, share: float = 1.0) -> int:
+    """Wall and pair contact records kept per particle at first for ``share`` of the run (a run
+    doubles them as it needs)."""
+    return int(10 * share * case.duration / case.period) + 20
 
 
 def doubled(records: np.ndarray, fill: float) -> np.ndarray:
