@@ -83,6 +83,23 @@ def test_non_finite_state_stops_with_status():
     assert status.NAMES[code] == "non_finite"
 
 
+def test_a_loose_tolerance_steps_back_from_a_stage_beyond_the_wall():
+    """At rtol 1e-4 the free-flight steps of the collision case grow long enough that a trial's
+    stage lands beyond the pipe wall, where the power-law profile's shear and Laplacian overflow
+    (the trial's state is NaN): the trial is rejected and retried at a tenth of the step, and the
+    run finds every contact of the run at
+    the default tolerances, its metrics within 1e-3 (it stopped at t = 0.21 s, non_finite,
+    before)."""
+    loose = simulate(
+        load_case(None, {"riser.motion.frequency": 1.5, "solver.rtol": 1e-4, "solver.atol": 1e-6})
+    )
+    default = simulate(load_case(None, {"riser.motion.frequency": 1.5}))
+    assert loose.status == default.status == "ok"
+    assert len(loose.events) == len(default.events) == 80
+    for name in ("xr_am_over_D", "vpz_ave_over_U", "vpxre_am_over_U"):
+        assert abs(loose.metrics[name] - default.metrics[name]) < 1e-3, name
+
+
 def test_extreme_parameters_finish():
     """A/D = 10, f D/U = 1, lambda = 0.5, beta = 10: a documented status, within the step budget."""
     r = simulate(

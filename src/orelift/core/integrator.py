@@ -61,6 +61,7 @@ from orelift.core.rhs import force_terms, overlap, slip_and_rate
 from orelift.core.stepper import (
     MAX_ERROR,
     N_CS,
+    NAN_RETRIES,
     all_finite,
     any_nan,
     crossing_feed,
@@ -430,6 +431,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     code = int(st[ST_CODE])
     rejected = False
     h_rejected = err_rejected = 0.0  # the last rejected trial
+    nan_trials = 0  # trials in a row whose state had NaN
     h_uncut = h  # the step before the cut at t_stop
 
     while t < t_stop and code == status.OK:
@@ -459,9 +461,14 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         fluid_at_t = False  # stage 6 left them at t + h
         counters[C_RHS] += 6
         err = error_norm(ystage, y, ynew, 0, n, rtol, atol, touching and not impact)
-        if any_nan(ynew):
-            code = status.NON_FINITE
-            break
+        if any_nan(ynew):  # a stage off the domain (beyond the wall in a long step): an overflow
+            nan_trials += 1
+            if step_fixed or nan_trials > NAN_RETRIES:
+                code = status.NON_FINITE
+                break
+            err = math.inf
+        else:
+            nan_trials = 0
         if not step_fixed and not err <= MAX_ERROR:
             h_next = shrunk_step(h, err, rejected, h_rejected, err_rejected)
             h_rejected, err_rejected = h, err

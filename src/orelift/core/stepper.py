@@ -50,6 +50,9 @@ def error_norm(err, y, ynew, lo, hi, rtol, atol, spring_free):
     return math.sqrt(acc / count)
 
 
+NAN_RETRIES = 8  # trial steps in a row whose state may have NaN (each retried at 0.1 h) before a run fails
+
+
 @kernel(inline="always")
 def any_nan(v):
     """Whether v holds a NaN (a NaN is not cured by smaller steps, an overflow may be)."""

@@ -843,6 +843,7 @@ def _segment(
     accepted = 0
     rejected = False
     h_rejected = err_rejected = 0.0  # the last rejected trial
+    nan_trials = 0  # trials in a row whose state had NaN
     h_uncut = h  # the step before the cut at t1
     released[:] = False
     while t < t1 and code == status.OK:
@@ -854,9 +855,14 @@ def _segment(
         for m in range(members.shape[0]):
             counters[members[m], C_RHS] += 6
         err = _step_error(t, grp, rtol, atol, g)
-        if stepper.any_nan(g.ynew):
-            code = status.NON_FINITE
-            break
+        if stepper.any_nan(g.ynew):  # a stage off the domain: an overflow (``orelift.core.integrator``)
+            nan_trials += 1
+            if nan_trials > stepper.NAN_RETRIES:
+                code = status.NON_FINITE
+                break
+            err = math.inf
+        else:
+            nan_trials = 0
         if not err <= stepper.MAX_ERROR:
             h_next = stepper.shrunk_step(h, err, rejected, h_rejected, err_rejected)
             h_rejected, err_rejected, h, rejected = h, err, h_next, True
