@@ -61,6 +61,7 @@ PAIR_COLUMNS = {
 RADIAL_BINS = 10  # annuli of the radial concentration profile
 BLOCK = 16  # particles read at a time from a finished run's trajectories (their whole length)
 SAMPLED = ("x", "y", "z", "vx", "vy", "vz")  # the samples' first six columns
+SPIN = ("wx", "wy", "wz")  # the samples' columns from S_SPIN, with forces.rotation
 PERCENTILES = (5, 95)
 
 
@@ -295,7 +296,7 @@ def build_swarm_dataset(case: Case, cases: list[Case], t: np.ndarray, samples: n
         },
     )
     if case.forces.rotation:
-        for c, name in enumerate(("wx", "wy", "wz")):
+        for c, name in enumerate(SPIN):
             ds[name] = (
                 ("particle", "time"),
                 samples[:, :, S_SPIN + c],

@@ -34,6 +34,7 @@ from orelift.result import motion_provenance, replace_folder
 from orelift.swarm.result import (
     SAMPLED,
     SECTION_SERIES,
+    SPIN,
     SwarmResult,
     build_swarm_dataset,
     finish_swarm,
@@ -41,7 +42,6 @@ from orelift.swarm.result import (
 from orelift.swarm.section import U_ROW
 
 STORE = "swarm.zarr"
-SPIN = ("wx", "wy", "wz")  # from S_SPIN, with forces.rotation
 WINDOW = 256  # output times a streamed run holds at once (flushed when half full)
 TIME_CHUNK = 256  # output times in a chunk of the store
 CHUNK_PARTICLES = 64  # particles in a chunk of the store
