@@ -63,7 +63,6 @@ from orelift.core.stepper import (
     N_CS,
     NAN_RETRIES,
     all_finite,
-    any_nan,
     crossing_feed,
     crossing_result,
     crossing_start,
@@ -72,7 +71,8 @@ from orelift.core.stepper import (
     grown_step,
     impulse_stage,
     impulse_start,
-    shrunk_step,
+    rejected_step,
+    screened_error,
 )
 from orelift.physics.contact import hertz_contact_time
 from orelift.physics.history import HS_G, HS_W, HS_W0, N_HS, commit
@@ -384,6 +384,130 @@ def first_stage(t, p, o, motion, hist, work, k, terms, hs, st):
     st[ST_FLUID_AT_T] = 1.0
 
 
+@kernel(inline="always")
+def _step_length(h, t, t_stop, soft, p, step_fixed, in_phase, impact, touching, h_contact):
+    """The trial step from t: the paper's fixed contact step, t_c/N in an impact or while
+    approaching the wall, else the error-controlled h (at most the free-flight limit); cut to
+    end at t_stop, or with ``soft`` (ST_SOFT) a little early or a whole step late rather than on
+    a sliver. Returns (h, the step before the cut, whether to stop at t instead)."""
+    if step_fixed:
+        h = p[P_H_CONTACT_FIXED]
+    elif in_phase and (impact or not touching):
+        h = min(h, h_contact)
+    else:
+        h = min(h, p[P_H_FREE])
+    h_uncut = h
+    early = t_stop - t
+    if h > early:
+        late = h - early
+        if soft > 0.0 and not in_phase and early < 0.5 * h and early <= soft:
+            return h, h_uncut, True
+        if soft == 0.0 or in_phase or late > soft:
+            h = early
+    return h, h_uncut, False
+
+
+@kernel
+def _wall_crossings(t, h, y, ynew, k, d_cur, d_new, p, o, motion, in_phase, touching, buf, cs):
+    """Where on the dense output of an accepted step from (t, y) to ynew the wall contact
+    changes: the step's cut (theta), whether the contact phase starts (``enter``) or ends
+    (``leave``) there, and where the overlap turns positive (``start_at``) or back to zero
+    (``end_at``), -1 where it does not. In the paper's mode (margin eps d) the phase starts and
+    ends at the margin, the record at the wall itself. Returns (theta_cut, enter, leave,
+    start_at, end_at)."""
+    margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself
+    theta_cut, enter, leave, start_at, end_at = 1.0, False, False, -1.0, -1.0
+    if o[O_CONTACT] == 1 and not in_phase:
+        interior = may_touch(
+            d_cur + margin,
+            d_new + margin,
+            h,
+            wall_speed(t, y, p, o, motion),
+            wall_speed(t + h, ynew, p, o, motion),
+        )
+        th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, margin, True, interior, buf, cs)
+        if hit:
+            theta_cut = th
+            enter = True
+            if margin == 0.0:
+                start_at = th
+    elif in_phase:
+        if touching:
+            th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, 0.0, False, False, buf, cs)
+            if hit:
+                end_at = th
+                if margin == 0.0:
+                    theta_cut = th
+                    leave = True
+        else:
+            th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, 0.0, True, False, buf, cs)
+            if hit:
+                start_at = th
+        if margin > 0.0 and not leave:
+            th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, margin, False, False, buf, cs)
+            if hit and (end_at >= 0.0 or not touching) and th >= max(end_at, start_at):
+                theta_cut = th
+                leave = True
+    return theta_cut, enter, leave, start_at, end_at
+
+
+@kernel(inline="always")
+def _sample_step(
+    t, h, t_new, i_out, y, k, p, o, motion, in_phase, terms, hist, hs, t_out, samples, buf, buf2
+):
+    """The samples at the output times in (t, t_new] of the accepted step of h from (t, y), on its
+    dense output. Returns the next output's index and whether a sample evaluated the fluid forces
+    (with the history force on: ``terms`` is then no longer the step end's)."""
+    i0 = i_out
+    while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
+        dense(y, k, h, (t_out[i_out] - t) / h, buf)
+        sample(t_out[i_out], buf, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
+        i_out += 1
+    return i_out, o[O_HISTORY] == 1 and i_out > i0
+
+
+@kernel
+def _next_stage(
+    t,
+    y,
+    h,
+    err,
+    rejected,
+    p,
+    o,
+    motion,
+    in_phase,
+    enter,
+    leave,
+    step_fixed,
+    h_contact,
+    terms,
+    k,
+    hist,
+    hs,
+    load,
+    counters,
+):
+    """Ready the step after an accepted one that ended at (t, y): where the contact phase
+    starts or ends, the tangential spring reset, the first stage and contact load afresh and
+    the step that starts the phase; else the last stage as the first (first same as last) and
+    the grown step. Returns the next h."""
+    if enter or leave:
+        y[6:9] = 0.0  # tangential displacement is reset at contact start and end
+        if enter and p[P_CONTACT_MARGIN] > 0.0:
+            h = p[P_H_CONTACT_FIXED]
+        elif enter:
+            h = h_contact
+        force_terms(t, y, p, o, motion, in_phase, terms, k[0], hist, hs)
+        counters[C_RHS] += 1
+        load[0:3] = terms[T_CONTACT]
+        return h
+    for i in range(y.shape[0]):
+        k[0, i] = k[6, i]
+    load[0:3] = load[3:6]
+    return h if step_fixed else grown_step(h, err, rejected)
+
+
 @kernel
 def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
     """Step from the stepper's state ``st`` (``start``) until t = t_stop, the last step
@@ -391,7 +515,6 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     failure (``st[ST_CODE]``). ``p`` and ``hist`` are the stepper's own copies (the wet contact
     model resets the dashpot constant at each impact, the history modes advance with every
     accepted step)."""
-    n = work.shape[1]
     p, o, motion, t_out, samples, events = (
         borrowed(p),
         borrowed(o),
@@ -410,23 +533,12 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     work = borrowed(work)
     y, ynew, ystage, buf, buf2, load = work[0], work[1], work[2], work[3], work[4], work[5]
     cs = np.empty(N_CS)  # the crossing search's state (``orelift.core.stepper``)
-    rtol, atol = p[P_RTOL], p[P_ATOL]
-    h_free = p[P_H_FREE]
-    margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself
     fixed = o[O_FIXED_CONTACT_STEP] == 1
-    contact_on = o[O_CONTACT] == 1
-    max_steps = o[O_MAX_STEPS]
-    soft = st[ST_SOFT]
     hold = o[O_HOLD_FLUID] == 1  # fluid forces held through the stages of a contact step
 
-    t = st[ST_T]
-    h = st[ST_H]
-    h_contact = st[ST_H_CONTACT]
-    in_phase = st[ST_IN_PHASE] != 0.0
-    touching = st[ST_TOUCHING] != 0.0
-    n_ev = int(st[ST_N_EV])
-    i_out = int(st[ST_I_OUT])
-    d_cur = st[ST_D_CUR]
+    t, h, h_contact, soft = st[ST_T], st[ST_H], st[ST_H_CONTACT], st[ST_SOFT]
+    in_phase, touching = st[ST_IN_PHASE] != 0.0, st[ST_TOUCHING] != 0.0
+    n_ev, i_out, d_cur = int(st[ST_N_EV]), int(st[ST_I_OUT]), st[ST_D_CUR]
     fluid_at_t = st[ST_FLUID_AT_T] != 0.0
     code = int(st[ST_CODE])
     rejected = False
@@ -435,44 +547,29 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     h_uncut = h  # the step before the cut at t_stop
 
     while t < t_stop and code == status.OK:
-        if counters[C_STEPS] >= max_steps:
+        if counters[C_STEPS] >= o[O_MAX_STEPS]:
             code = status.MAX_STEPS
             break
         step_fixed = fixed and in_phase
         impact = touching and in_impact(events[n_ev - 1], t)
-        if step_fixed:
-            h = p[P_H_CONTACT_FIXED]
-        elif in_phase and (impact or not touching):
-            h = min(h, h_contact)
-        else:
-            h = min(h, h_free)
-        h_uncut = h
-        early = t_stop - t
-        if h > early:  # with ``soft``: stop a little early, or a whole step late, not a sliver
-            late = h - early
-            if soft > 0.0 and not in_phase and early < 0.5 * h and early <= soft:
-                break
-            if soft == 0.0 or in_phase or late > soft:
-                h = early
+        h, h_uncut, stop = _step_length(
+            h, t, t_stop, soft, p, step_fixed, in_phase, impact, touching, h_contact
+        )
+        if stop:
+            break
         if hold and in_phase and not fluid_at_t:
             force_terms(t, y, p, o, motion, in_phase, terms, buf2, hist, hs)
             counters[C_RHS] += 1
         _dopri_step(t, y, h, k, p, o, motion, in_phase, terms, ystage, ynew, hist, hs, load, hold)
         fluid_at_t = False  # stage 6 left them at t + h
         counters[C_RHS] += 6
-        err = error_norm(ystage, y, ynew, 0, n, rtol, atol, touching and not impact)
-        if any_nan(ynew):  # a stage off the domain (beyond the wall in a long step): an overflow
-            nan_trials += 1
-            if step_fixed or nan_trials > NAN_RETRIES:
-                code = status.NON_FINITE
-                break
-            err = math.inf
-        else:
-            nan_trials = 0
+        err = error_norm(ystage, y, ynew, 0, y.shape[0], p[P_RTOL], p[P_ATOL], touching and not impact)
+        err, nan_trials, failed = screened_error(err, ynew, nan_trials, 0 if step_fixed else NAN_RETRIES)
+        if failed:
+            code = status.NON_FINITE
+            break
         if not step_fixed and not err <= MAX_ERROR:
-            h_next = shrunk_step(h, err, rejected, h_rejected, err_rejected)
-            h_rejected, err_rejected = h, err
-            h = h_next
+            h, h_rejected, err_rejected = rejected_step(h, err, rejected, h_rejected, err_rejected)
             counters[C_REJECTED] += 1
             rejected = True
             if t + h == t:  # the step no longer moves time: round-off
@@ -483,48 +580,10 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
             code = status.NON_FINITE
             break
 
-        # events on the dense output of this step
         d_new = overlap(t + h, ynew, p, o, motion)
-        theta_cut = 1.0
-        enter = False
-        leave = False
-        start_at = -1.0
-        end_at = -1.0
-        if contact_on and not in_phase:
-            interior = may_touch(
-                d_cur + margin,
-                d_new + margin,
-                h,
-                wall_speed(t, y, p, o, motion),
-                wall_speed(t + h, ynew, p, o, motion),
-            )
-            th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, margin, True, interior, buf, cs)
-            if hit:
-                theta_cut = th
-                enter = True
-                if margin == 0.0:
-                    start_at = th
-        elif in_phase:
-            if touching:
-                th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, 0.0, False, False, buf, cs)
-                if hit:
-                    end_at = th
-                    if margin == 0.0:
-                        theta_cut = th
-                        leave = True
-            else:
-                th, hit = _first_crossing(t, h, y, k, d_cur, d_new, p, o, motion, 0.0, True, False, buf, cs)
-                if hit:
-                    start_at = th
-            if margin > 0.0 and not leave:
-                th, hit = _first_crossing(
-                    t, h, y, k, d_cur, d_new, p, o, motion, margin, False, False, buf, cs
-                )
-                if hit and (end_at >= 0.0 or not touching) and th >= max(end_at, start_at):
-                    theta_cut = th
-                    leave = True
-
-        # contact records
+        theta_cut, enter, leave, start_at, end_at = _wall_crossings(
+            t, h, y, ynew, k, d_cur, d_new, p, o, motion, in_phase, touching, buf, cs
+        )
         if start_at >= 0.0 and n_ev < events.shape[0]:
             dense(y, k, h, start_at, buf)
             h_contact = open_record(events[n_ev], t + start_at * h, buf, p, o, motion)
@@ -533,17 +592,13 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         elif start_at >= 0.0:
             code = status.EVENT_OVERFLOW
             break
-        # samples inside the accepted (possibly cut) step, then the state at its end
         t_new = t + theta_cut * h
-        while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
-            dense(y, k, h, (t_out[i_out] - t) / h, buf)
-            sample(t_out[i_out], buf, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
-            i_out += 1
-        sampled_fluid = o[O_HISTORY] == 1 and i_out > 0 and t_out[i_out - 1] > t  # sample evaluated them
+        i_out, sampled_fluid = _sample_step(
+            t, h, t_new, i_out, y, k, p, o, motion, in_phase, terms, hist, hs, t_out, samples, buf, buf2
+        )
         if theta_cut < 1.0:
             dense(y, k, h, theta_cut, ynew)
             d_new = overlap(t_new, ynew, p, o, motion)
-
         if touching and in_phase:
             record_step(events[n_ev - 1], theta_cut * h, d_new, load[6:9], impact or step_fixed)
             if d_new > p[P_MAX_OVERLAP]:
@@ -564,22 +619,28 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         d_cur = d_new
         if enter or leave:
             in_phase = enter
-            y[6:9] = 0.0  # tangential displacement is reset at contact start and end
-            if enter and margin > 0.0:
-                h = p[P_H_CONTACT_FIXED]
-            elif enter:
-                h = h_contact
-            force_terms(t, y, p, o, motion, in_phase, terms, k[0], hist, hs)
-            counters[C_RHS] += 1
-            load[0:3] = terms[T_CONTACT]
-            fluid_at_t = True
-        else:
-            fluid_at_t = not sampled_fluid
-            for i in range(n):
-                k[0, i] = k[6, i]
-            load[0:3] = load[3:6]
-            if not step_fixed:
-                h = grown_step(h, err, rejected)
+        h = _next_stage(
+            t,
+            y,
+            h,
+            err,
+            rejected,
+            p,
+            o,
+            motion,
+            in_phase,
+            enter,
+            leave,
+            step_fixed,
+            h_contact,
+            terms,
+            k,
+            hist,
+            hs,
+            load,
+            counters,
+        )
+        fluid_at_t = enter or leave or not sampled_fluid
         rejected = False
         if o[O_HISTORY]:  # the history is committed on accepted steps only
             w_new, g_new = slip_and_rate(t, y, k[0], p, o, motion)

@@ -91,6 +91,134 @@ def overlap(t, y, p, o, motion):
 
 
 @kernel(inline="always")
+def _fluid_forces(t, y, xc, yc, vcx, vcy, acx, acy, p, o, terms, hist, hs):
+    """The fluid's forces of eq. 1 into their rows of ``terms``, the others zero: drag with the
+    wall factors (eqs. 3-6) or in the suspension's voidage, Saffman-Mei lift (eqs. 7-10), the
+    pressure gradient, gravity with buoyancy, the history force (C_H of eq. 11), and with
+    rotation the spin lift. Returns the fluid velocity (ux, uy), the offset from the axis (dx, dy), the shear
+    du_z/dr / r (g), the fluid's lateral acceleration (acx, acy) and the viscous torque."""
+    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
+    vol = math.pi / 6.0 * dp * dp * dp
+    rotating = o[O_ROTATION] == 1
+    tx = ty = tz = 0.0
+    ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
+    if o[O_DISPERSION]:  # the fluctuation seen enters the slip, not the fluid's acceleration
+        ux, uy, uz = ux + p[P_UT_X], uy + p[P_UT_Y], uz + p[P_UT_Z]
+    r = math.hypot(dx, dy)
+
+    # slip w = u - v and the fluid derivatives (docs/model.md §1)
+    wx = ux - y[3]
+    wy = uy - y[4]
+    wz = uz - y[5]
+    slip = math.sqrt(wx * wx + wy * wy + wz * wz)
+    curlx = g * dy  # curl u = (du_z/dy, -du_z/dx, 0), du_z/dx = g dx
+    curly = -g * dx
+    re_p = slip * (rho * dp / mu)  # parameter groups first: the divisions leave the critical path
+    re_s = abs(g) * r * (rho * dp * dp / mu)
+
+    terms[:, :] = 0.0
+    c = 0.0
+    if o[O_DRAG] and o[O_VOIDAGE] == VOIDAGE_NONE:
+        c = 3.0 * math.pi * mu * dp * drag_factor_walls(o[O_DRAG_LAW], re_p, p[P_K], p[P_KF1], p[P_KF2])
+    elif o[O_DRAG]:  # in a suspension: eps^-chi F(eps w) (Di Felice 1994, physics/voidage)
+        eps = p[P_VOIDAGE]
+        chi = di_felice_exponent(eps * re_p) if o[O_VOIDAGE] == VOIDAGE_DI_FELICE else p[P_CHI]
+        c = (
+            3.0
+            * math.pi
+            * mu
+            * dp
+            * drag_factor_walls(o[O_DRAG_LAW], eps * re_p, p[P_K], p[P_KF1], p[P_KF2])
+            * (eps ** (1.0 - chi))
+        )
+    if o[O_DRAG]:
+        terms[T_DRAG, 0] = c * wx
+        terms[T_DRAG, 1] = c * wy
+        terms[T_DRAG, 2] = c * wz
+    if o[O_LIFT]:
+        c = 0.75 * vol * rho * saffman_mei_coefficient(re_p, re_s)  # pi d^3/8 = 3V/4
+        terms[T_LIFT, 0] = -c * wz * curly  # c (w x curl u), curl u has no z component
+        terms[T_LIFT, 1] = c * wz * curlx
+        terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)
+    if o[O_PRESSURE]:
+        terms[T_PRESSURE, 0] = rho * vol * acx
+        terms[T_PRESSURE, 1] = rho * vol * acy
+        terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
+    if o[O_GRAVITY]:
+        terms[T_GRAVITY, 2] = -(p[P_RHO_P] - p[P_RHO_BUOY]) * vol * p[P_G]
+    if o[O_HISTORY]:
+        history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, terms[T_HISTORY])
+    if rotating:  # spin relative to the fluid's, omega_p - curl u / 2 (docs/model.md §3.1)
+        ox, oy, oz = y[9] - 0.5 * curlx, y[10] - 0.5 * curly, y[11]
+        if o[O_DRAG]:  # the viscous torque goes with the drag
+            tx, ty, tz = fluid_torque(ox, oy, oz, dp, rho, mu)
+        if o[O_SPIN_LIFT]:
+            terms[T_SPIN_LIFT, 0], terms[T_SPIN_LIFT, 1], terms[T_SPIN_LIFT, 2] = spin_lift(
+                wx, wy, wz, ox, oy, oz, dp, rho, mu, o[O_SPIN_LIFT_LAW]
+            )
+    return ux, uy, dx, dy, g, acx, acy, tx, ty, tz
+
+
+@kernel(inline="always")
+def _wall_contact(y, xc, yc, vcx, vcy, p, o, rotating, terms, dydt, tx, ty, tz):
+    """The wall's contact force into its row of ``terms`` and the tangential spring's rate into
+    dydt[6:9] (eqs. 13-21), where the particle overlaps the wall; with rotation its torque and
+    the rolling resistance added to (tx, ty, tz), which it returns."""
+    dp = p[P_DP]
+    delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
+    if delta > 0.0:
+        rx, ry, rz = y[3] - vwx, y[4] - vwy, y[5] - vwz  # relative to the wall
+        half = 0.5 * dp
+        if rotating:  # the contact point's velocity: + omega x r_c, r_c = -(d/2) n
+            rx -= half * (y[10] * nz - y[11] * ny)
+            ry -= half * (y[11] * nx - y[9] * nz)
+            rz -= half * (y[9] * ny - y[10] * nx)
+        fx, fy, fz, dydt[6], dydt[7], dydt[8] = contact_force(
+            delta,
+            nx,
+            ny,
+            nz,
+            rx,
+            ry,
+            rz,
+            y[6],
+            y[7],
+            y[8],
+            p[P_KN],
+            p[P_KT0],
+            p[P_CN],
+            p[P_CT],
+            p[P_M_DAMP],
+            p[P_MU_C],
+            o[O_CLIPPED],
+        )
+        terms[T_CONTACT, 0] = fx
+        terms[T_CONTACT, 1] = fy
+        terms[T_CONTACT, 2] = fz
+        if rotating:  # torque of the contact force at r_c, -(d/2) n x F, and rolling resistance
+            tx -= half * (ny * fz - nz * fy)
+            ty -= half * (nz * fx - nx * fz)
+            tz -= half * (nx * fy - ny * fx)
+            if p[P_MU_R] > 0.0:
+                mx, my, mz = rolling_torque(
+                    y[9],
+                    y[10],
+                    y[11],
+                    nx,
+                    ny,
+                    nz,
+                    fx * nx + fy * ny + fz * nz,
+                    half,
+                    p[P_MU_R],
+                    ROLLING_OMEGA_0,
+                )
+                tx += mx
+                ty += my
+                tz += mz
+    return tx, ty, tz
+
+
+@kernel(inline="always")
 def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=True):
     """Fill ``terms`` (one row per term of ``orelift.core.params.TERMS``, in N) and the state
     derivative ``dydt``.
@@ -103,7 +231,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     fresh call: ``solver.contact_fluid_forces = "held"``, docs/model.md §4) and only the contact
     force and the assembly are evaluated (not with rotation or the path derivative of F_AM).
     """
-    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
+    rho, dp = p[P_RHO_F], p[P_DP]
     vol = math.pi / 6.0 * dp * dp * dp
     m_p = p[P_RHO_P] * vol
 
@@ -112,61 +240,9 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     tx = ty = tz = 0.0  # torque on the particle
     ux = uy = dx = dy = g = 0.0
     if fresh:
-        ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
-        if o[O_DISPERSION]:  # the fluctuation seen enters the slip, not the fluid's acceleration
-            ux, uy, uz = ux + p[P_UT_X], uy + p[P_UT_Y], uz + p[P_UT_Z]
-        r = math.hypot(dx, dy)
-
-        # slip w = u - v and the fluid derivatives (docs/model.md §1)
-        wx = ux - y[3]
-        wy = uy - y[4]
-        wz = uz - y[5]
-        slip = math.sqrt(wx * wx + wy * wy + wz * wz)
-        curlx = g * dy  # curl u = (du_z/dy, -du_z/dx, 0), du_z/dx = g dx
-        curly = -g * dx
-        re_p = slip * (rho * dp / mu)  # parameter groups first: the divisions leave the critical path
-        re_s = abs(g) * r * (rho * dp * dp / mu)
-
-        terms[:, :] = 0.0
-        c = 0.0
-        if o[O_DRAG] and o[O_VOIDAGE] == VOIDAGE_NONE:
-            c = 3.0 * math.pi * mu * dp * drag_factor_walls(o[O_DRAG_LAW], re_p, p[P_K], p[P_KF1], p[P_KF2])
-        elif o[O_DRAG]:  # in a suspension: eps^-chi F(eps w) (Di Felice 1994, physics/voidage)
-            eps = p[P_VOIDAGE]
-            chi = di_felice_exponent(eps * re_p) if o[O_VOIDAGE] == VOIDAGE_DI_FELICE else p[P_CHI]
-            c = (
-                3.0
-                * math.pi
-                * mu
-                * dp
-                * drag_factor_walls(o[O_DRAG_LAW], eps * re_p, p[P_K], p[P_KF1], p[P_KF2])
-                * (eps ** (1.0 - chi))
-            )
-        if o[O_DRAG]:
-            terms[T_DRAG, 0] = c * wx
-            terms[T_DRAG, 1] = c * wy
-            terms[T_DRAG, 2] = c * wz
-        if o[O_LIFT]:
-            c = 0.75 * vol * rho * saffman_mei_coefficient(re_p, re_s)  # pi d^3/8 = 3V/4
-            terms[T_LIFT, 0] = -c * wz * curly  # c (w x curl u), curl u has no z component
-            terms[T_LIFT, 1] = c * wz * curlx
-            terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)
-        if o[O_PRESSURE]:
-            terms[T_PRESSURE, 0] = rho * vol * acx
-            terms[T_PRESSURE, 1] = rho * vol * acy
-            terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
-        if o[O_GRAVITY]:
-            terms[T_GRAVITY, 2] = -(p[P_RHO_P] - p[P_RHO_BUOY]) * vol * p[P_G]
-        if o[O_HISTORY]:
-            history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, terms[T_HISTORY])
-        if rotating:  # spin relative to the fluid's, omega_p - curl u / 2 (docs/model.md §3.1)
-            ox, oy, oz = y[9] - 0.5 * curlx, y[10] - 0.5 * curly, y[11]
-            if o[O_DRAG]:  # the viscous torque goes with the drag
-                tx, ty, tz = fluid_torque(ox, oy, oz, dp, rho, mu)
-            if o[O_SPIN_LIFT]:
-                terms[T_SPIN_LIFT, 0], terms[T_SPIN_LIFT, 1], terms[T_SPIN_LIFT, 2] = spin_lift(
-                    wx, wy, wz, ox, oy, oz, dp, rho, mu, o[O_SPIN_LIFT_LAW]
-                )
+        ux, uy, dx, dy, g, acx, acy, tx, ty, tz = _fluid_forces(
+            t, y, xc, yc, vcx, vcy, acx, acy, p, o, terms, hist, hs
+        )
     else:  # the rows written below start from zero; the fluid rows stay
         for i in range(3):
             terms[T_CONTACT, i] = 0.0
@@ -176,56 +252,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     dydt[7] = 0.0
     dydt[8] = 0.0
     if o[O_CONTACT] and in_contact:
-        delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
-        if delta > 0.0:
-            rx, ry, rz = y[3] - vwx, y[4] - vwy, y[5] - vwz  # relative to the wall
-            half = 0.5 * dp
-            if rotating:  # the contact point's velocity: + omega x r_c, r_c = -(d/2) n
-                rx -= half * (y[10] * nz - y[11] * ny)
-                ry -= half * (y[11] * nx - y[9] * nz)
-                rz -= half * (y[9] * ny - y[10] * nx)
-            fx, fy, fz, dydt[6], dydt[7], dydt[8] = contact_force(
-                delta,
-                nx,
-                ny,
-                nz,
-                rx,
-                ry,
-                rz,
-                y[6],
-                y[7],
-                y[8],
-                p[P_KN],
-                p[P_KT0],
-                p[P_CN],
-                p[P_CT],
-                p[P_M_DAMP],
-                p[P_MU_C],
-                o[O_CLIPPED],
-            )
-            terms[T_CONTACT, 0] = fx
-            terms[T_CONTACT, 1] = fy
-            terms[T_CONTACT, 2] = fz
-            if rotating:  # torque of the contact force at r_c, -(d/2) n x F, and rolling resistance
-                tx -= half * (ny * fz - nz * fy)
-                ty -= half * (nz * fx - nx * fz)
-                tz -= half * (nx * fy - ny * fx)
-                if p[P_MU_R] > 0.0:
-                    mx, my, mz = rolling_torque(
-                        y[9],
-                        y[10],
-                        y[11],
-                        nx,
-                        ny,
-                        nz,
-                        fx * nx + fy * ny + fz * nz,
-                        half,
-                        p[P_MU_R],
-                        ROLLING_OMEGA_0,
-                    )
-                    tx += mx
-                    ty += my
-                    tz += mz
+        tx, ty, tz = _wall_contact(y, xc, yc, vcx, vcy, p, o, rotating, terms, dydt, tx, ty, tz)
     if rotating:
         inv_i = 1.0 / (SPHERE_INERTIA * m_p * dp * dp)
         dydt[9] = tx * inv_i

@@ -63,6 +63,17 @@ def any_nan(v):
 
 
 @kernel(inline="always")
+def screened_error(err, ynew, nan_trials, retries):
+    """The error of a trial step whose state is ``ynew``, and how many trials in a row had NaN:
+    a NaN (a stage off the domain, as beyond the wall in a long step) is taken as an overflow,
+    infinite error and a retry at 0.1 h (``shrunk_step``), ``retries`` times in a row at most.
+    Returns (err, nan_trials, failed)."""
+    if any_nan(ynew):
+        return math.inf, nan_trials + 1, nan_trials + 1 > retries
+    return err, 0, False
+
+
+@kernel(inline="always")
 def all_finite(v):
     for i in range(v.shape[0]):
         if not math.isfinite(v[i]):
@@ -81,6 +92,13 @@ def shrunk_step(h, err, rejected, h_rejected, err_rejected):
         q = min(5.0, max(1.0, math.log(err_rejected / err) / math.log(h_rejected / h)))
         return h * max(0.01, 0.9 * err ** (-1.0 / q))
     return h * max(0.2, 0.9 * err**-0.2)
+
+
+@kernel(inline="always")
+def rejected_step(h, err, rejected, h_rejected, err_rejected):
+    """After the trial h with error err is rejected: (the step to retry, the last rejected
+    trial's h and err), by ``shrunk_step``."""
+    return shrunk_step(h, err, rejected, h_rejected, err_rejected), h, err
 
 
 @kernel(inline="always")
