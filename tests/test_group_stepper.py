@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from orelift.config import load_case
+from orelift.core.dopri import N_STAGES
 from orelift.core.integrator import (
     C_STEPS,
     E_H_MAX,
@@ -18,6 +19,7 @@ from orelift.core.integrator import (
     N_COUNTERS,
     N_EVENT_FIELDS,
     N_ST,
+    N_WORK,
     ST_N_EV,
     ST_T,
     advance,
@@ -29,6 +31,7 @@ from orelift.simulate import history_table, output_times
 from orelift.swarm.cluster import N_PAIR_FIELDS, advance_cluster
 from orelift.swarm.pair import pair_material
 from orelift.swarm.simulate import prepare_particles
+from orelift.swarm.state import Swarm
 from test_swarm import head_on
 
 X0, Z0, LENGTH = 0.02, 0.1, 0.5
@@ -46,8 +49,8 @@ def _steppers(case, positions):
         "samples": np.full((n, len(t_out), N_SAMPLE), np.nan),
         "events": np.empty((n, 20, N_EVENT_FIELDS)),
         "counters": np.zeros((n, N_COUNTERS), dtype=np.int64),
-        "work": np.zeros((n, 6, ns)),
-        "k": np.zeros((n, 7, ns)),
+        "work": np.zeros((n, N_WORK, ns)),
+        "k": np.zeros((n, N_STAGES, ns)),
         "terms": np.zeros((n, N_TERMS, 3)),
         "hs": np.zeros((n, N_HS)),
         "st": np.zeros((n, N_ST)),
@@ -82,32 +85,29 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
         ct.friction,
         ct.normal_force == "clipped",
     )
+    swarm = Swarm(
+        radii=np.full(2, 0.5 * d),
+        p_all=p_all,
+        work=group["work"],
+        k=group["k"],
+        terms=group["terms"],
+        hs=group["hs"],
+        hist=group["hist"],
+        st=group["st"],
+        counters=group["counters"],
+        events=group["events"],
+        samples=group["samples"],
+        pair_events=np.full((2, 4, N_PAIR_FIELDS), np.nan),
+        n_pair_events=np.zeros(2, dtype=np.int64),
+        open_from=np.zeros(2, dtype=np.int64),
+        o=o,
+        motion=motion,
+        t_out=t_out,
+        material=material,
+        length=LENGTH,
+    )
     code = advance_cluster(
-        0.0,
-        t_end,
-        np.array([0, 1]),
-        np.array([[0, 1]]),
-        np.full(2, 0.5 * d),
-        group["work"],
-        group["k"],
-        group["terms"],
-        group["hs"],
-        p_all,
-        o,
-        motion,
-        t_out,
-        group["samples"],
-        group["events"],
-        group["counters"],
-        group["st"],
-        np.full((2, 4, N_PAIR_FIELDS), np.nan),
-        np.zeros(2, dtype=np.int64),
-        np.zeros(2, dtype=np.int64),
-        material,
-        LENGTH,
-        group["hist"],
-        np.zeros(2, dtype=np.int64),
-        True,
+        0.0, t_end, np.array([0, 1]), np.array([[0, 1]]), swarm, np.zeros(2, dtype=np.int64), True
     )
     assert code == 0 and group["st"][0, ST_T] == alone["st"][0, ST_T] == t_end
     n_ev = int(alone["st"][0, ST_N_EV])

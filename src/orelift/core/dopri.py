@@ -6,6 +6,7 @@ import numpy as np
 
 from orelift._jit import kernel
 
+N_STAGES = 7  # the last the derivative at the step's end (first same as last)
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
 A = np.array(
     [

@@ -17,7 +17,7 @@ from orelift.core import status
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
 from orelift.core.dispersion import N_WALK, walk_on, walk_start
-from orelift.core.dopri import C, dense, stage_state
+from orelift.core.dopri import N_STAGES, C, dense, stage_state
 from orelift.core.geometry import wall
 from orelift.core.params import (
     N_STATE,
@@ -101,6 +101,12 @@ E_DASHPOT = E_RESTITUTION + 1  # the dashpot constant C_n used through this cont
 E_W_START = E_DASHPOT + 1  # 3 entries: angular velocity at contact start (NaN without rotation)
 E_W_END = E_W_START + 3  # 3 entries at contact end
 N_EVENT_FIELDS = E_W_END + 3
+
+# the rows of a stepper's working array ``work``: the state, the trial state, the stage state (then
+# the error estimate), a dense-output buffer, a scratch derivative, the contact load of the step
+# (``_dopri_step``)
+W_STATE, W_TRIAL, W_STAGE, W_DENSE, W_SCRATCH, W_LOAD = range(6)
+N_WORK = 6
 
 # counters returned alongside the status
 (C_STEPS, C_REJECTED, C_RHS, C_CONTACT_STEPS) = range(4)
@@ -295,8 +301,8 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     n = y0.shape[0]  # N_STATE, or N_STATE_SPIN with rotation
     p, hist = p.copy(), hist.copy()  # the wet model resets the dashpot, the history modes advance
     work, k, terms, hs, st = (
-        np.zeros((6, n)),
-        np.zeros((7, n)),
+        np.zeros((N_WORK, n)),
+        np.zeros((N_STAGES, n)),
         np.zeros((N_TERMS, 3)),
         np.zeros(N_HS),
         np.zeros(N_ST),
@@ -318,21 +324,21 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
         t = st[ST_T]
         if t >= t_end or st[ST_CODE] != status.OK:
             break
-        t_next = walk_on(t, work[0], p, o, motion, walk)
+        t_next = walk_on(t, work[W_STATE], p, o, motion, walk)
         st[ST_SOFT] = interval_slack(t, t_next, t_end)
         first_stage(t, p, o, motion, hist, work, k, terms, hs, st)
         counters[C_RHS] += 1
     code = int(st[ST_CODE])
-    y_final[:] = work[1] if code == status.NON_FINITE or code == status.WALL_PENETRATION else work[0]
+    failed_in_trial = code == status.NON_FINITE or code == status.WALL_PENETRATION
+    y_final[:] = work[W_TRIAL] if failed_in_trial else work[W_STATE]
     return code, int(st[ST_N_EV]), st[ST_T]
 
 
 @kernel
 def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
-    """The stepper's state ``st`` and working arrays at t = 0 from the state ``y0``. ``work``
-    holds the state, the trial state, the stage state, a dense-output buffer, a scratch
-    derivative and the contact load of the step (``_dopri_step``)."""
-    y, buf2, load = work[0], work[4], work[5]
+    """The stepper's state ``st`` and working arrays at t = 0 from the state ``y0`` (``work``:
+    rows ``W_*``)."""
+    y, buf2, load = work[W_STATE], work[W_SCRATCH], work[W_LOAD]
     y[:] = y0
     t = 0.0
     in_phase = touching = False  # fine stepping near / in contact; overlap > 0 (an open record)
@@ -379,8 +385,8 @@ def first_stage(t, p, o, motion, hist, work, k, terms, hs, st):
     """The first stage k[0] = f(t, y), the fluid rows of ``terms`` and the step's contact load
     afresh at the stepper's state (with the wall contact it is in), after ``p`` changed between
     calls of ``advance`` or a group handed the particle back."""
-    force_terms(t, work[0], p, o, motion, st[ST_IN_PHASE] != 0.0, terms, k[0], hist, hs)
-    work[5, 0:3] = terms[T_CONTACT]
+    force_terms(t, work[W_STATE], p, o, motion, st[ST_IN_PHASE] != 0.0, terms, k[0], hist, hs)
+    work[W_LOAD, 0:3] = terms[T_CONTACT]
     st[ST_FLUID_AT_T] = 1.0
 
 
@@ -477,8 +483,7 @@ def _next_stage(
     o,
     motion,
     in_phase,
-    enter,
-    leave,
+    changed,
     step_fixed,
     h_contact,
     terms,
@@ -489,23 +494,29 @@ def _next_stage(
     counters,
 ):
     """Ready the step after an accepted one that ended at (t, y): where the contact phase
-    starts or ends, the tangential spring reset, the first stage and contact load afresh and
-    the step that starts the phase; else the last stage as the first (first same as last) and
-    the grown step. Returns the next h."""
-    if enter or leave:
+    started or ended (``changed``), the tangential spring reset, the first stage and contact
+    load afresh, and the step that starts the phase; else the last stage as the first (first
+    same as last) and the grown step. The history is committed (on accepted steps only).
+    Returns the next h."""
+    if changed:
         y[6:9] = 0.0  # tangential displacement is reset at contact start and end
-        if enter and p[P_CONTACT_MARGIN] > 0.0:
+        if in_phase and p[P_CONTACT_MARGIN] > 0.0:
             h = p[P_H_CONTACT_FIXED]
-        elif enter:
+        elif in_phase:
             h = h_contact
         force_terms(t, y, p, o, motion, in_phase, terms, k[0], hist, hs)
         counters[C_RHS] += 1
         load[0:3] = terms[T_CONTACT]
-        return h
-    for i in range(y.shape[0]):
-        k[0, i] = k[6, i]
-    load[0:3] = load[3:6]
-    return h if step_fixed else grown_step(h, err, rejected)
+    else:
+        for i in range(y.shape[0]):
+            k[0, i] = k[6, i]
+        load[0:3] = load[3:6]
+        if not step_fixed:
+            h = grown_step(h, err, rejected)
+    if o[O_HISTORY]:
+        w_new, g_new = slip_and_rate(t, y, k[0], p, o, motion)
+        commit(hist, hs, t, w_new, g_new, p[P_RE_PER_SLIP], p[P_MA_UNIT])
+    return h
 
 
 @kernel
@@ -515,23 +526,12 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     failure (``st[ST_CODE]``). ``p`` and ``hist`` are the stepper's own copies (the wet contact
     model resets the dashpot constant at each impact, the history modes advance with every
     accepted step)."""
-    p, o, motion, t_out, samples, events = (
-        borrowed(p),
-        borrowed(o),
-        borrowed(motion),
-        borrowed(t_out),
-        borrowed(samples),
-        borrowed(events),
-    )
-    counters, hist, k, terms, hs = (
-        borrowed(counters),
-        borrowed(hist),
-        borrowed(k),
-        borrowed(terms),
-        borrowed(hs),
-    )
-    work = borrowed(work)
-    y, ynew, ystage, buf, buf2, load = work[0], work[1], work[2], work[3], work[4], work[5]
+    p, o, motion, t_out = borrowed(p), borrowed(o), borrowed(motion), borrowed(t_out)
+    samples, events, counters, hist = borrowed(samples), borrowed(events), borrowed(counters), borrowed(hist)
+    k, terms, hs, work = borrowed(k), borrowed(terms), borrowed(hs), borrowed(work)
+    y, ynew, ystage, buf, buf2, load = (
+        work[W_STATE], work[W_TRIAL], work[W_STAGE], work[W_DENSE], work[W_SCRATCH], work[W_LOAD]
+    )  # fmt: skip
     cs = np.empty(N_CS)  # the crossing search's state (``orelift.core.stepper``)
     fixed = o[O_FIXED_CONTACT_STEP] == 1
     hold = o[O_HOLD_FLUID] == 1  # fluid forces held through the stages of a contact step
@@ -619,32 +619,10 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         d_cur = d_new
         if enter or leave:
             in_phase = enter
-        h = _next_stage(
-            t,
-            y,
-            h,
-            err,
-            rejected,
-            p,
-            o,
-            motion,
-            in_phase,
-            enter,
-            leave,
-            step_fixed,
-            h_contact,
-            terms,
-            k,
-            hist,
-            hs,
-            load,
-            counters,
-        )
+        h = _next_stage(t, y, h, err, rejected, p, o, motion, in_phase, enter or leave, step_fixed,
+                        h_contact, terms, k, hist, hs, load, counters)  # fmt: skip
         fluid_at_t = enter or leave or not sampled_fluid
         rejected = False
-        if o[O_HISTORY]:  # the history is committed on accepted steps only
-            w_new, g_new = slip_and_rate(t, y, k[0], p, o, motion)
-            commit(hist, hs, t, w_new, g_new, p[P_RE_PER_SLIP], p[P_MA_UNIT])
 
     if t >= t_stop and h < h_uncut:  # the cut step: the next call goes on at the length before it
         h = h_uncut

@@ -27,6 +27,7 @@ from orelift.config import Case, ConfigError, from_toml, to_toml
 from orelift.core.integrator import ST_N_EV
 from orelift.result import restore_folder, write_atomic
 from orelift.swarm import stream
+from orelift.swarm.section import SectionFlow
 from orelift.swarm.simulate import STATE_ARRAYS, SwarmRun
 
 CHECKPOINT = "checkpoint.npz"
@@ -126,7 +127,7 @@ def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case, 
             setattr(run, name, room)
         else:
             setattr(run, name, arrays[name])
-    run.flow = tuple(arrays[f"flow_{i}"] for i in range(len(run.flow)))
+    run.flow = SectionFlow(*(arrays[f"flow_{i}"] for i in range(len(run.flow))))
     run.started = True
     run.wall = float(meta["integrate_s"])
     run.base, run.written, run.store = int(meta["base"]), tuple(meta["written"]), store

@@ -13,10 +13,10 @@ import numpy as np
 
 from orelift._jit import kernel
 from orelift.core import contact_record as cr
-from orelift.core import status, stepper
+from orelift.core import params, status, stepper
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
-from orelift.core.dopri import C, dense, stage_state
+from orelift.core.dopri import N_STAGES, C, dense, stage_state
 from orelift.core.geometry import axis
 from orelift.core.integrator import (
     C_CONTACT_STEPS,
@@ -33,6 +33,8 @@ from orelift.core.integrator import (
     ST_N_EV,
     ST_T,
     ST_TOUCHING,
+    W_LOAD,
+    W_STATE,
     advance,
     close_record,
     first_stage,
@@ -40,25 +42,6 @@ from orelift.core.integrator import (
     open_record,
     sample,
     wall_speed,
-)
-from orelift.core.params import (
-    N_STATE,
-    N_TERMS,
-    O_ADDED_MASS,
-    O_CLIPPED,
-    O_HISTORY,
-    O_HOLD_FLUID,
-    P_ATOL,
-    P_CONTACT_STEPS,
-    P_DP,
-    P_H_FREE,
-    P_MA_UNIT,
-    P_MAX_OVERLAP,
-    P_RE_PER_SLIP,
-    P_RHO_F,
-    P_RHO_P,
-    P_RTOL,
-    T_CONTACT,
 )
 from orelift.core.rhs import force_terms, overlap, slip_and_rate
 from orelift.physics.contact import hertz_contact_time
@@ -85,14 +68,14 @@ RELEASE_EVERY = 8
 @kernel
 def accelerated_mass(p, o):
     """Mass that the pair force accelerates (with added mass: (rho_p + rho_f/2) V, eq. 2)."""
-    vol = math.pi / 6.0 * p[P_DP] ** 3
-    return (p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)) * vol
+    vol = math.pi / 6.0 * p[params.P_DP] ** 3
+    return (p[params.P_RHO_P] + (0.5 * p[params.P_RHO_F] if o[params.O_ADDED_MASS] else 0.0)) * vol
 
 
 @kernel
 def solid_mass(p):
     """The sphere's own mass rho_p V (its rotation carries no added mass)."""
-    return p[P_RHO_P] * math.pi / 6.0 * p[P_DP] ** 3
+    return p[params.P_RHO_P] * math.pi / 6.0 * p[params.P_DP] ** 3
 
 
 @kernel
@@ -169,7 +152,7 @@ def _rhs(
         xb = (yb[0], yb[1], ya[2] - image_dz(ya[2] - yb[2], length))  # b's nearest image in z
         kn, kt0, meq, _ = pair_stiffness(ra, rb, masses[a], masses[b], material)
         wa = wb = (0.0, 0.0, 0.0)
-        if ns > N_STATE:
+        if ns > params.N_STATE:
             wa, wb = (ya[9], ya[10], ya[11]), (yb[9], yb[10], yb[11])
         out = pair_contact(
             ya[0:3],
@@ -194,7 +177,7 @@ def _rhs(
             dy[a * ns + 3 + c] += out[c] / masses[a]
             dy[b * ns + 3 + c] -= out[c] / masses[b]
             dy[base + 3 * q + c] = out[9 + c]
-        if ns > N_STATE:  # the torques on the two spheres (moments of inertia of the solid spheres)
+        if ns > params.N_STATE:  # the torques on the two spheres (moments of inertia of the solid spheres)
             inv_a = 1.0 / (SPHERE_INERTIA * solid_mass(p_all[members[a]]) * (2.0 * ra) ** 2)
             inv_b = 1.0 / (SPHERE_INERTIA * solid_mass(p_all[members[b]]) * (2.0 * rb) ** 2)
             for c in range(3):
@@ -327,9 +310,9 @@ def _workspace(n_m, n_p, ns):
         np.empty(n),
         np.empty(n),
         np.empty(n),
-        np.zeros((7, n)),
+        np.zeros((N_STAGES, n)),
         np.empty(n_m),
-        np.zeros((n_m, N_TERMS, 3)),
+        np.zeros((n_m, params.N_TERMS, 3)),
         np.zeros(n_m, dtype=np.int64),
         np.empty(n_m),
         np.empty(n_m),
@@ -345,7 +328,7 @@ def _workspace(n_m, n_p, ns):
         np.empty(ns),
         np.empty(ns),
         np.empty(stepper.N_CS),
-        np.zeros((N_TERMS, 3)),
+        np.zeros((params.N_TERMS, 3)),
         np.empty(ns),
     )
 
@@ -392,7 +375,7 @@ def _gather(t0, grp, g):
     h = 1e300
     for m in range(n_m):
         i = grp.members[m]
-        yy[m * ns : (m + 1) * ns] = grp.work[i, 0, :ns]
+        yy[m * ns : (m + 1) * ns] = grp.work[i, W_STATE, :ns]
         g.masses[m] = accelerated_mass(grp.p_all[i], grp.o)
         g.wall_open[m] = grp.st[i, ST_TOUCHING] != 0.0
         g.wall_in[m] = overlap(t0, yy[m * ns : (m + 1) * ns], grp.p_all[i], grp.o, grp.motion)
@@ -448,7 +431,7 @@ def _group_rhs(t, y, dy, grp, g, fresh):
         g.pair_rec,
         grp.material,
         grp.length,
-        grp.o[O_CLIPPED],
+        grp.o[params.O_CLIPPED],
         g.masses,
         hist,
         hs,
@@ -462,9 +445,9 @@ def _start_loads(grp, g, full):
     """The contact forces at the step's start into the impulse quadratures: from the terms and
     pair forces just evaluated (``full``), or the last step's end forces (first same as last)."""
     for m in range(grp.members.shape[0]):
-        load = grp.work[grp.members[m], 5]
+        load = grp.work[grp.members[m], W_LOAD]
         for c in range(3):
-            load[c] = g.terms[m, T_CONTACT, c] if full else load[3 + c]
+            load[c] = g.terms[m, params.T_CONTACT, c] if full else load[3 + c]
     for q in range(g.pair_load.shape[0]):
         for c in range(3):
             g.pair_load[q, c] = g.pair_force[q, c] if full else g.pair_load[q, 3 + c]
@@ -479,9 +462,9 @@ def _stages(t, h, grp, g, hold):
     n_m = grp.members.shape[0]
     for m in range(n_m):
         if g.wall_open[m]:
-            stepper.impulse_start(grp.work[grp.members[m], 5], h)
+            stepper.impulse_start(grp.work[grp.members[m], W_LOAD], h)
         else:
-            grp.work[grp.members[m], 5, 6:9] = 0.0
+            grp.work[grp.members[m], W_LOAD, 6:9] = 0.0
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
             stepper.impulse_start(g.pair_load[q], h)
@@ -494,8 +477,8 @@ def _stages(t, h, grp, g, hold):
         _group_rhs(t + C[s] * h, g.ystage, g.k[s], grp, g, not (hold and s < 6))
         for m in range(n_m):
             if g.wall_open[m]:
-                f = g.terms[m, T_CONTACT]
-                stepper.impulse_stage(grp.work[grp.members[m], 5], s, h, f[0], f[1], f[2])
+                f = g.terms[m, params.T_CONTACT]
+                stepper.impulse_stage(grp.work[grp.members[m], W_LOAD], s, h, f[0], f[1], f[2])
         for q in range(grp.pairs.shape[0]):
             if g.pair_rec[q] >= 0:
                 stepper.impulse_stage(
@@ -637,9 +620,9 @@ def _record_steps(t, h_step, theta_cut, grp, g):
             )
         if g.wall_open[m]:
             ev = grp.events[i, int(grp.st[i, ST_N_EV]) - 1]
-            record_step(ev, h_step, g.wall_end[m], grp.work[i, 5, 6:9], in_impact(ev, t))
+            record_step(ev, h_step, g.wall_end[m], grp.work[i, W_LOAD, 6:9], in_impact(ev, t))
             grp.counters[i, C_CONTACT_STEPS] += 1
-            if g.wall_end[m] > grp.p_all[i, P_MAX_OVERLAP]:
+            if g.wall_end[m] > grp.p_all[i, params.P_MAX_OVERLAP]:
                 code = status.WALL_PENETRATION
     for q in range(grp.pairs.shape[0]):
         a, b = grp.pairs[q, 0], grp.pairs[q, 1]
@@ -742,7 +725,15 @@ def _accepted(t, grp, g, history, cut):
             w_new, g_new = slip_and_rate(
                 t, g.yy[m * ns : (m + 1) * ns], g.k[0, m * ns : (m + 1) * ns], grp.p_all[i], grp.o, grp.motion
             )
-            commit(hist[i], hs[i], t, w_new, g_new, grp.p_all[i, P_RE_PER_SLIP], grp.p_all[i, P_MA_UNIT])
+            commit(
+                hist[i],
+                hs[i],
+                t,
+                w_new,
+                g_new,
+                grp.p_all[i, params.P_RE_PER_SLIP],
+                grp.p_all[i, params.P_MA_UNIT],
+            )
         g.wall_in[m] = g.wall_end[m]
         g.speed_at_t[m] = g.speed_end[m] if g.wall_open[m] == 0 and not cut else -1.0
     g.pair_in[:] = g.pair_end
@@ -761,7 +752,7 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
             ]
     for m in range(grp.members.shape[0]):
         i = grp.members[m]
-        grp.work[i, 0, :ns] = g.yy[m * ns : (m + 1) * ns]
+        grp.work[i, W_STATE, :ns] = g.yy[m * ns : (m + 1) * ns]
         row = grp.st[i]
         row[ST_T] = t
         row[ST_H] = h
@@ -776,35 +767,11 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
 
 
 @kernel
-def _segment(
-    t0,
-    t1,
-    members,
-    pairs,
-    radii,
-    work,
-    hs,
-    p_all,
-    o,
-    motion,
-    t_out,
-    samples,
-    events,
-    counters,
-    st,
-    pair_events,
-    n_pair_events,
-    open_from,
-    material,
-    length,
-    hist,
-    released,
-    together,
-    workspace,
-):
+def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
-    t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. Each
-    member's state is ``work[i, 0]`` (in, and out), its stepper row ``st[i]`` is read for its
+    t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. In
+    ``swarm`` (``orelift.swarm.state.Swarm``) each member's state is ``work[i, 0]`` (in, and
+    out), its stepper row ``st[i]`` is read for its
     open wall contact and left ready for ``orelift.core.integrator.advance``, its history
     (``hs[i]``, modes ``hist[i]``) committed on every accepted step. The steps are the core's
     (``orelift.core.stepper``): every contact's start and end is located on the dense output and
@@ -817,28 +784,28 @@ def _segment(
     (``_workspace``). Returns (status code, time reached)."""
     # views without reference counts (orelift.core.borrowed): these arrays, shared by all threads,
     # are passed on at every stage, each pass an atomic count on one shared cache line
-    members, pairs, radii, p_all = borrowed(members), borrowed(pairs), borrowed(radii), borrowed(p_all)
-    o, motion, t_out, samples = borrowed(o), borrowed(motion), borrowed(t_out), borrowed(samples)
-    events, counters, st, work = borrowed(events), borrowed(counters), borrowed(st), borrowed(work)
-    pair_events, n_pair_events = borrowed(pair_events), borrowed(n_pair_events)
-    open_from, material, hist, hs = borrowed(open_from), borrowed(material), borrowed(hist), borrowed(hs)
     grp = _Group(
-        members, pairs, radii, p_all, o, motion, material, length, work, st, counters, events,
-        pair_events, n_pair_events, open_from, (hist, hs), t_out, samples,
+        borrowed(members), borrowed(pairs), borrowed(swarm.radii), borrowed(swarm.p_all), borrowed(swarm.o),
+        borrowed(swarm.motion), borrowed(swarm.material), swarm.length, borrowed(swarm.work),
+        borrowed(swarm.st), borrowed(swarm.counters), borrowed(swarm.events), borrowed(swarm.pair_events),
+        borrowed(swarm.n_pair_events), borrowed(swarm.open_from), (borrowed(swarm.hist), borrowed(swarm.hs)),
+        borrowed(swarm.t_out), borrowed(swarm.samples),
     )  # fmt: skip
+    members, pairs, radii, p_all, o, motion = grp.members, grp.pairs, grp.radii, grp.p_all, grp.o, grp.motion
+    st, counters, length = grp.st, grp.counters, grp.length
     g = _borrowed(workspace)  # held by the caller through the call
     h, code = _gather(t0, grp, g)
     first = p_all[members[0]]
     rtol, atol, h_free, n_steps_contact = (
-        first[P_RTOL],
-        first[P_ATOL],
-        first[P_H_FREE],
-        first[P_CONTACT_STEPS],
+        first[params.P_RTOL],
+        first[params.P_ATOL],
+        first[params.P_H_FREE],
+        first[params.P_CONTACT_STEPS],
     )
     t = t0
     _group_rhs(t, g.yy, g.k[0], grp, g, True)
     _start_loads(grp, g, True)
-    hold_option, history = o[O_HOLD_FLUID] == 1, o[O_HISTORY] != 0
+    hold_option, history = o[params.O_HOLD_FLUID] == 1, o[params.O_HISTORY] != 0
     i_out = int(st[members[0], ST_I_OUT])
     accepted = 0
     rejected = False
@@ -854,18 +821,15 @@ def _segment(
         _stages(t, h, grp, g, hold)
         for m in range(members.shape[0]):
             counters[members[m], C_RHS] += 6
-        err = _step_error(t, grp, rtol, atol, g)
-        if stepper.any_nan(g.ynew):  # a stage off the domain: an overflow (``orelift.core.integrator``)
-            nan_trials += 1
-            if nan_trials > stepper.NAN_RETRIES:
-                code = status.NON_FINITE
-                break
-            err = math.inf
-        else:
-            nan_trials = 0
+        err, nan_trials, failed = stepper.screened_error(
+            _step_error(t, grp, rtol, atol, g), g.ynew, nan_trials, stepper.NAN_RETRIES
+        )
+        if failed:
+            code = status.NON_FINITE
+            break
         if not err <= stepper.MAX_ERROR:
-            h_next = stepper.shrunk_step(h, err, rejected, h_rejected, err_rejected)
-            h_rejected, err_rejected, h, rejected = h, err, h_next, True
+            h, h_rejected, err_rejected = stepper.rejected_step(h, err, rejected, h_rejected, err_rejected)
+            rejected = True
             for m in range(members.shape[0]):
                 counters[members[m], C_REJECTED] += 1
             if t + h == t:
@@ -967,40 +931,27 @@ def releasable_members(
 
 
 @kernel
-def own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist):
+def own_stepper_first_stage(t, i, swarm):
     """Ready particle i's own stepper at t after a group handed it back
-    (``orelift.core.integrator.first_stage`` on its rows)."""
-    first_stage(t, p_all[i], o, motion, hist[i], work[i], k[i], terms[i], hs[i], st[i])
+    (``orelift.core.integrator.first_stage`` on its rows of ``swarm``)."""
+    s = swarm
+    first_stage(t, s.p_all[i], s.o, s.motion, s.hist[i], s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i])
 
 
 @kernel
-def advance_cluster(
-    t0,
-    t1,
-    members,
-    pairs,
-    radii,
-    work,
-    k,
-    terms,
-    hs,
-    p_all,
-    o,
-    motion,
-    t_out,
-    samples,
-    events,
-    counters,
-    st,
-    pair_events,
-    n_pair_events,
-    open_from,
-    material,
-    length,
-    hist,
-    alone,
-    together,
-):
+def own_stepper_advance(t_stop, i, swarm):
+    """Particle i on its own stepper to t_stop (``orelift.core.integrator.advance`` on its rows of
+    ``swarm``); returns its status code."""
+    s = swarm
+    advance(
+        t_stop, s.p_all[i], s.o, s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
+        s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
+    )  # fmt: skip
+    return int(s.st[i, ST_CODE])
+
+
+@kernel
+def advance_cluster(t0, t1, members, pairs, swarm, alone, together):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
     as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
     (``releasable_members``) goes on alone with its own stepper
@@ -1018,26 +969,10 @@ def advance_cluster(
             t1,
             members,
             pairs,
-            radii,
-            work,
-            hs,
-            p_all,
-            o,
-            motion,
-            t_out,
-            samples,
-            events,
-            counters,
-            st,
-            pair_events,
-            n_pair_events,
-            open_from,
-            material,
-            length,
-            hist,
+            swarm,
             released,
             together,
-            _workspace(members.shape[0], pairs.shape[0], work.shape[2]),
+            _workspace(members.shape[0], pairs.shape[0], swarm.work.shape[2]),
         )
         if code != status.OK or t >= t1:
             break
@@ -1047,27 +982,12 @@ def advance_cluster(
         for m in range(members.shape[0]):
             if released[m]:
                 i = members[m]
-                own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
-                before = counters[i, C_STEPS]
-                advance(
-                    t1,
-                    p_all[i],
-                    o,
-                    motion,
-                    t_out,
-                    samples[i],
-                    events[i],
-                    counters[i],
-                    hist[i],
-                    work[i],
-                    k[i],
-                    terms[i],
-                    hs[i],
-                    st[i],
-                )
-                alone[i] += counters[i, C_STEPS] - before
-                if st[i, ST_CODE] != status.OK:
-                    code = int(st[i, ST_CODE])
+                own_stepper_first_stage(t, i, swarm)
+                before = swarm.counters[i, C_STEPS]
+                own_code = own_stepper_advance(t1, i, swarm)
+                alone[i] += swarm.counters[i, C_STEPS] - before
+                if own_code != status.OK:
+                    code = own_code
         if code != status.OK or n_left <= 1:
             break
         local = np.cumsum(~released) - 1  # new local index of each kept member

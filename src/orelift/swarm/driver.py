@@ -21,19 +21,24 @@ from orelift.core.dispersion import next_interval, refresh, walk_start
 from orelift.core.geometry import axis, wall
 from orelift.core.integrator import (
     C_STEPS,
-    ST_CODE,
     ST_IN_PHASE,
     ST_SOFT,
     ST_T,
-    advance,
+    W_STATE,
     interval_slack,
     start,
 )
 from orelift.core.params import O_DISPERSION, P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
-from orelift.swarm.cluster import advance_cluster, open_pair_record, own_stepper_first_stage
+from orelift.swarm.cluster import (
+    advance_cluster,
+    open_pair_record,
+    own_stepper_advance,
+    own_stepper_first_stage,
+)
 from orelift.swarm.neighbours import image_dz, neighbour_pairs
 from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
 from orelift.swarm.section import FLOW_VELOCITY, MIN_VOIDAGE, flow_update, slab_weights
+from orelift.swarm.state import Grouping
 
 # diagnostics of a run
 (
@@ -129,18 +134,21 @@ def wall_rebound(t, dt, y, st_row, p, o, motion):
 
 
 @kernel
-def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
+def relative_speed_bound(t, dt, swarm, pos):
     """A bound on every particle's speed relative to the swarm's mean velocity over the next
     ``dt``: its speed now plus its fluid-driven acceleration (relative to the mean) over dt, and
     what a rebound off the wall could add (``wall_rebound``). Fills ``pos`` with
     the centres relative to the axis, z wrapped into the section."""
+    work, k, st, p_all, o, motion, length = (
+        swarm.work, swarm.k, swarm.st, swarm.p_all, swarm.o, swarm.motion, swarm.length
+    )  # fmt: skip
     n = work.shape[0]
     mean_v = np.zeros(3)
     mean_a = np.zeros(3)
     n_free = 0
     for i in range(n):
         for c in range(3):
-            mean_v[c] += work[i, 0, 3 + c] / n
+            mean_v[c] += work[i, W_STATE, 3 + c] / n
         if st[i, ST_IN_PHASE] == 0.0:
             n_free += 1
             for c in range(3):
@@ -149,7 +157,7 @@ def relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos):
         mean_a /= n_free
     bound = 0.0
     for i in range(n):
-        y = work[i, 0]
+        y = work[i, W_STATE]
         xc, yc, vcx, vcy, _, _ = axis(t, y[2], motion)
         pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
         speed = math.sqrt((y[3] - mean_v[0]) ** 2 + (y[4] - mean_v[1]) ** 2 + (y[5] - mean_v[2]) ** 2)
@@ -178,28 +186,31 @@ def most_clusters_in_a_group(n, pairs, touching):
 
 
 @kernel
-def reachable_pairs(pairs, t, dt, work, k, st, radii, p_all, o, motion, length):
+def reachable_pairs(pairs, t, dt, swarm):
     """The neighbour pairs that may touch within ``dt``: surface gap at most twice the distance
     they could close, at their relative speed plus their relative fluid-driven acceleration over
     dt, plus twice the speed relative to the wall of a partner that may rebound off it within dt
     and twice the speed relative to its partner of one in a pair contact now. Returns those pairs
     and which of them overlap now."""
+    work, k, st, radii = swarm.work, swarm.k, swarm.st, swarm.radii
     n = work.shape[0]
     rebound = np.zeros(n)
     gaps = np.empty(pairs.shape[0])
     speeds = np.empty(pairs.shape[0])
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
-        yi, yj = work[i, 0], work[j, 0]
+        yi, yj = work[i, W_STATE], work[j, W_STATE]
         dx, dy = yi[0] - yj[0], yi[1] - yj[1]
-        dz = image_dz(yi[2] - yj[2], length)
+        dz = image_dz(yi[2] - yj[2], swarm.length)
         gaps[q] = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[i] - radii[j]
         speeds[q] = math.sqrt((yi[3] - yj[3]) ** 2 + (yi[4] - yj[4]) ** 2 + (yi[5] - yj[5]) ** 2)
         if gaps[q] < 0.0:
             rebound[i] = max(rebound[i], 2.0 * speeds[q])
             rebound[j] = max(rebound[j], 2.0 * speeds[q])
     for i in range(n):
-        rebound[i] = max(rebound[i], wall_rebound(t, dt, work[i, 0], st[i], p_all[i], o, motion))
+        rebound[i] = max(
+            rebound[i], wall_rebound(t, dt, work[i, W_STATE], st[i], swarm.p_all[i], swarm.o, swarm.motion)
+        )
     keep = np.zeros(pairs.shape[0], dtype=np.bool_)
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
@@ -279,8 +290,8 @@ def set_voidage(eps, rho_solid, voidage_on, mixture_buoyancy, p_all):
 
 @kernel
 def group_pairs(n, pairs):
-    """The groups of ``pairs`` (``groups_of``: order, first, local, group) and the pairs of each
-    group as local indices: those of group g are local_pairs[pair_first[g]:pair_first[g + 1]]."""
+    """The groups of ``pairs`` (``groups_of``) and the pairs of each group as local indices
+    (``orelift.swarm.state.Grouping``)."""
     order, first, local, group = groups_of(n, pairs)
     n_groups = first.shape[0] - 1
     pair_count = np.zeros(n_groups + 1, dtype=np.int64)
@@ -294,109 +305,39 @@ def group_pairs(n, pairs):
         local_pairs[pair_fill[g], 0] = local[pairs[q, 0]]
         local_pairs[pair_fill[g], 1] = local[pairs[q, 1]]
         pair_fill[g] += 1
-    return order, first, local, group, pair_first, local_pairs
+    return Grouping(order, first, local, group, pair_first, local_pairs)
 
 
 @kernel
-def advance_group(
-    g,
-    t,
-    t_next,
-    order,
-    first,
-    local_pairs,
-    pair_first,
-    radii,
-    work,
-    k,
-    terms,
-    hs,
-    p_all,
-    o,
-    motion,
-    t_out,
-    samples,
-    events,
-    counters,
-    st,
-    pair_events,
-    n_pair_events,
-    open_from,
-    material,
-    length,
-    hist,
-    alone,
-    together,
-):
-    """Group g through the macro step (t, t_next): a lone particle by its own stepper, a group
-    together (``orelift.swarm.cluster.advance_cluster``; with ``together`` no member leaves it).
-    Returns the status code."""
-    members = order[first[g] : first[g + 1]]
+def advance_group(g, t, t_next, grouping, swarm, alone, together):
+    """Group g of ``grouping`` through the macro step (t, t_next): a lone particle by its own
+    stepper, a group together (``orelift.swarm.cluster.advance_cluster``; with ``together`` no
+    member leaves it). Returns the status code."""
+    members = grouping.order[grouping.first[g] : grouping.first[g + 1]]
     if members.shape[0] == 1:
-        i = members[0]
-        advance(
-            t_next,
-            p_all[i],
-            o,
-            motion,
-            t_out,
-            samples[i],
-            events[i],
-            counters[i],
-            hist[i],
-            work[i],
-            k[i],
-            terms[i],
-            hs[i],
-            st[i],
-        )
-        return int(st[i, ST_CODE])
-    code = advance_cluster(
-        t,
-        t_next,
-        members,
-        local_pairs[pair_first[g] : pair_first[g + 1]],
-        radii,
-        work,
-        k,
-        terms,
-        hs,
-        p_all,
-        o,
-        motion,
-        t_out,
-        samples,
-        events,
-        counters,
-        st,
-        pair_events,
-        n_pair_events,
-        open_from,
-        material,
-        length,
-        hist,
-        alone,
-        together,
-    )
+        return own_stepper_advance(t_next, members[0], swarm)
+    pairs = grouping.local_pairs[grouping.pair_first[g] : grouping.pair_first[g + 1]]
+    code = advance_cluster(t, t_next, members, pairs, swarm, alone, together)
     for i in members:
-        own_stepper_first_stage(t_next, i, work, k, terms, hs, st, p_all, o, motion, hist)
+        own_stepper_first_stage(t_next, i, swarm)
     return code
 
 
 @kernel
-def unresolved_contacts(candidates, work, radii, length, pair_events, n_pair_events, open_from):
+def unresolved_contacts(candidates, swarm):
     """The candidate pairs that overlap now without an open contact record: a contact whose onset
     no group resolved (the macro step's bound, or a member's release from its group, did not
     foresee it)."""
+    work, radii = swarm.work, swarm.radii
     keep = np.zeros(candidates.shape[0], dtype=np.bool_)
     for q in range(candidates.shape[0]):
         i, j = candidates[q, 0], candidates[q, 1]
-        yi, yj = work[i, 0], work[j, 0]
+        yi, yj = work[i, W_STATE], work[j, W_STATE]
         dx, dy = yi[0] - yj[0], yi[1] - yj[1]
-        dz = image_dz(yi[2] - yj[2], length)
+        dz = image_dz(yi[2] - yj[2], swarm.length)
         keep[q] = (
             dx * dx + dy * dy + dz * dz < (radii[i] + radii[j]) ** 2
-            and open_pair_record(i, j, pair_events, n_pair_events, open_from) < 0
+            and open_pair_record(i, j, swarm.pair_events, swarm.n_pair_events, swarm.open_from) < 0
         )
     return candidates[keep]
 
@@ -425,192 +366,49 @@ def redoable(unresolved, pairs, held, n):
 
 
 @kernel(parallel=True)
-def start_all(y0, p_all, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
+def start_all(y0, swarm):
     """Every particle's stepper at t = 0 (``orelift.core.integrator.start``)."""
+    s = swarm
     for i in prange(y0.shape[0]):
         start(
-            y0[i],
-            p_all[i],
-            o,
-            motion,
-            t_out,
-            samples[i],
-            events[i],
-            counters[i],
-            hist[i],
-            work[i],
-            k[i],
-            terms[i],
-            hs[i],
-            st[i],
-        )
+            y0[i], s.p_all[i], s.o, s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
+            s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
+        )  # fmt: skip
 
 
 @kernel(parallel=True)
-def save_all(
-    saved,
-    pair_saved,
-    pair_first_saved,
-    open_from,
-    work,
-    k,
-    terms,
-    hs,
-    hist,
-    st,
-    counters,
-    p_all,
-    events,
-    pair_events,
-    n_pair_events,
-    steps_before,
-    alone,
-):
+def save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone):
     """Every particle's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``)."""
     for i in prange(saved.shape[0]):
-        save(
-            i,
-            saved[i],
-            pair_saved,
-            pair_first_saved,
-            open_from,
-            work,
-            k,
-            terms,
-            hs,
-            hist,
-            st,
-            counters,
-            p_all,
-            events,
-            pair_events,
-            n_pair_events,
-        )
-        steps_before[i] = counters[i, C_STEPS]
+        save(i, saved[i], pair_saved, pair_first_saved, swarm)
+        steps_before[i] = swarm.counters[i, C_STEPS]
         alone[i] = 0
 
 
 @kernel(parallel=True)
-def restore_marked(
-    back,
-    saved,
-    pair_saved,
-    pair_first_saved,
-    open_from,
-    work,
-    k,
-    terms,
-    hs,
-    hist,
-    st,
-    counters,
-    p_all,
-    events,
-    pair_events,
-    n_pair_events,
-    samples,
-    alone,
-):
+def restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone):
     """The particles marked in ``back`` put back to the macro step's start (``orelift.swarm.rollback.restore``)."""
     for i in prange(back.shape[0]):
         if back[i]:
-            restore(
-                i,
-                saved[i],
-                pair_saved,
-                pair_first_saved,
-                open_from,
-                work,
-                k,
-                terms,
-                hs,
-                hist,
-                st,
-                counters,
-                p_all,
-                events,
-                pair_events,
-                n_pair_events,
-                samples,
-            )
+            restore(i, saved[i], pair_saved, pair_first_saved, swarm)
             alone[i] = 0
 
 
 @kernel(parallel=True)
-def advance_lanes(
-    schedule,
-    lane_first,
-    codes,
-    t,
-    t_next,
-    order,
-    first,
-    local_pairs,
-    pair_first,
-    radii,
-    work,
-    k,
-    terms,
-    hs,
-    p_all,
-    o,
-    motion,
-    t_out,
-    samples,
-    events,
-    counters,
-    st,
-    pair_events,
-    n_pair_events,
-    open_from,
-    material,
-    length,
-    hist,
-    alone,
-    together,
-):
+def advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, together):
     """The groups schedule[lane_first[l]:lane_first[l + 1]] of each lane l through the macro step
     (``advance_group``), the lanes in parallel; each group's status code into ``codes``."""
     for lane in prange(lane_first.shape[0] - 1):
         for r in range(lane_first[lane], lane_first[lane + 1]):
             g = schedule[r]
-            codes[g] = advance_group(
-                g,
-                t,
-                t_next,
-                order,
-                first,
-                local_pairs,
-                pair_first,
-                radii,
-                work,
-                k,
-                terms,
-                hs,
-                p_all,
-                o,
-                motion,
-                t_out,
-                samples,
-                events,
-                counters,
-                st,
-                pair_events,
-                n_pair_events,
-                open_from,
-                material,
-                length,
-                hist,
-                alone,
-                together,
-            )
+            codes[g] = advance_group(g, t, t_next, grouping, swarm, alone, together)
 
 
 @kernel(parallel=True)
-def first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist):
+def first_stage_all(t, swarm):
     """Every particle's first stage at t afresh (``orelift.swarm.cluster.own_stepper_first_stage``)."""
-    for i in prange(work.shape[0]):
-        own_stepper_first_stage(t, i, work, k, terms, hs, st, p_all, o, motion, hist)
+    for i in prange(swarm.work.shape[0]):
+        own_stepper_first_stage(t, i, swarm)
 
 
 @kernel(parallel=True)
@@ -637,101 +435,149 @@ def all_ok(codes):
 
 
 @kernel
-def run_swarm(
-    y0,
-    t_end,
-    macro_step,
-    skin_fraction,
-    max_group,
-    radii,
-    p_all,
-    o,
-    motion,
-    t_out,
-    samples,
-    events,
-    counters,
-    work,
-    k,
-    terms,
-    hs,
-    st,
-    pair_events,
-    n_pair_events,
-    material,
-    length,
-    pipe_radius,
-    hist,
-    slab,
-    voidage_on,
-    mixture_buoyancy,
-    lanes,
-    diagnostics,
-    clock,
-    resume,
-    walk,
-    flow,
+def _macro_step_pairs(t, dt, swarm, settings, pos):
+    """The macro step from t, at most dt, and the neighbour pairs its groups are made of: short
+    enough that the skin it needs stays below ``skin_fraction`` of the smallest diameter, halved
+    (down to MIN_MACRO_FRACTION) while a group joins more than ``max_group`` contact clusters.
+    Returns (dt, the candidate pairs within the skin, those that may touch within dt, which of
+    those overlap now, how many contacts are missed: overlapping without a record)."""
+    n = swarm.work.shape[0]
+    d_min = 2.0 * swarm.radii.min()
+    dt = min(dt, settings.macro_step)
+    v_bound = relative_speed_bound(t, dt, swarm, pos)
+    dt = min(dt, settings.skin_fraction * d_min / (4.0 * v_bound))
+    skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
+    candidates = neighbour_pairs(pos, swarm.radii, settings.pipe_radius, swarm.length, skin)
+    pairs, touching = reachable_pairs(candidates, t, dt, swarm)
+    while (
+        dt > MIN_MACRO_FRACTION * settings.macro_step
+        and most_clusters_in_a_group(n, pairs, touching) > settings.max_group
+    ):
+        dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
+        pairs, touching = reachable_pairs(candidates, t, dt, swarm)
+    open_from, pair_events = swarm.open_from, swarm.pair_events
+    for i in range(n):
+        while open_from[i] < swarm.n_pair_events[i] and not math.isnan(pair_events[i, open_from[i], R_T_END]):
+            open_from[i] += 1
+    missed = unresolved_contacts(candidates, swarm).shape[0]
+    return dt, candidates, pairs, touching, missed
+
+
+@kernel
+def _redo_unresolved(
+    t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone
 ):
-    """Integrate the swarm from ``clock[0]`` (0, or with ``resume`` where a run stopped for room
-    or paused) to ``t_end``, pausing at the end of the first macro step that reaches ``clock[3]``
-    (a checkpoint: the macro steps are those of the run without the pause, which ``resume``
-    continues bit for bit). With turbulent dispersion each particle's random walk (row i of ``walk``, its
-    stream i) is drawn for all at once over intervals that end macro steps (``walk_all``). Row i of ``y0``, ``p_all``, ``samples``, ``events``, ``counters``, ``work``,
-    ``k``, ``terms``, ``hs``, ``st`` is particle i's (as for
-    ``orelift.core.integrator.integrate``); ``pair_events[i]`` holds the pair contacts of i with a
-    partner of higher index. The macro step is at most ``macro_step`` and short enough that the
-    neighbour skin it needs stays below ``skin_fraction`` of the smallest diameter. With
-    ``voidage_on`` each particle's P_VOIDAGE follows the local solids fraction at every macro step
-    and with ``mixture_buoyancy`` its P_RHO_BUOY the mixture's density (``set_voidage``; the
-    caller sets them for t = 0). The groups of a macro step are shared between ``lanes`` threads
-    (``balanced_lanes``); a contact found at its end that no group resolved
-    (``unresolved_contacts``) puts the groups of its pair back (``orelift.swarm.rollback``) to be
-    redone as one, its members held together, until none is left or none can be redone so. A
+    """Redo, as one group held together, the groups of each contact found at the macro step's
+    end that no group resolved, from the macro step's start (``orelift.swarm.rollback``), until
+    none is left or none can be redone so. Returns (the groups, their codes, how many contacts
+    were redone)."""
+    n = swarm.work.shape[0]
+    redone = 0
+    held = np.zeros(n, dtype=np.bool_)  # redone with its group held together
+    while all_ok(codes):
+        unresolved, new_pairs = redoable(unresolved_contacts(candidates, swarm), pairs, held, n)
+        if unresolved.shape[0] == 0:
+            break
+        redo = np.zeros(grouping.first.shape[0] - 1, dtype=np.bool_)
+        for q in range(unresolved.shape[0]):
+            redo[grouping.group[unresolved[q, 0]]] = redo[grouping.group[unresolved[q, 1]]] = True
+        back = np.zeros(n, dtype=np.bool_)
+        for i in range(n):
+            back[i] = redo[grouping.group[i]]
+        restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone)
+        pairs = np.concatenate((pairs, new_pairs))
+        grouping = group_pairs(n, pairs)
+        again = np.unique(grouping.group[back])
+        codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
+        advance_lanes(again, np.arange(again.shape[0] + 1), codes, t, t_next, grouping, swarm, alone, True)
+        held |= back
+        redone += unresolved.shape[0]
+    return grouping, codes, redone
+
+
+@kernel
+def _tally(grouping, codes, counters, steps_before, alone, missed, redone, diagnostics):
+    """The macro step's groups, their steps and its missed and redone contacts into the run's
+    ``diagnostics``."""
+    first, order = grouping.first, grouping.order
+    for g in range(codes.shape[0]):
+        size = first[g + 1] - first[g]
+        if size > 1:
+            for i in order[first[g] : first[g + 1]]:
+                diagnostics[D_GROUP_STEPS] += counters[i, C_STEPS] - steps_before[i] - alone[i]
+            diagnostics[D_GROUPS] += 1
+            diagnostics[D_GROUPED_PARTICLES] += size
+            diagnostics[D_LARGEST_GROUP] = max(diagnostics[D_LARGEST_GROUP], size)
+    diagnostics[D_MACRO_STEPS] += 1
+    diagnostics[D_MISSED_CONTACTS] += missed
+    diagnostics[D_REDONE_CONTACTS] += redone
+
+
+@kernel
+def _section_update(t, t_voidage, swarm, settings, pos, z, volumes, rho_solid, diagnostics):
+    """At the run's end, the contacts its last macro step missed (the others are found by the next
+    step's search); else, where the held local voidage is due (every macro_step), each particle's
+    voidage and buoyancy density afresh (``set_voidage``). Returns (the next voidage update,
+    whether the particles' parameters changed)."""
+    work, length = swarm.work, swarm.length
+    for i in range(work.shape[0]):
+        y = work[i, W_STATE]
+        xc, yc, _, _, _, _ = axis(t, y[2], swarm.motion)
+        pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
+        z[i] = y[2]
+    if t >= settings.t_end:
+        overlapping = neighbour_pairs(pos, swarm.radii, settings.pipe_radius, length, 0.0)
+        diagnostics[D_MISSED_CONTACTS] += unresolved_contacts(overlapping, swarm).shape[0]
+        return t_voidage, False
+    eps = local_voidage(z, volumes, settings.pipe_radius, length, settings.slab)
+    set_voidage(eps, rho_solid, settings.voidage_on, settings.mixture_buoyancy, swarm.p_all)
+    return t + settings.macro_step, True
+
+
+@kernel
+def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
+    """Integrate the swarm (``orelift.swarm.state.Swarm``, row i of ``y0`` particle i's start) from
+    ``clock[0]`` (0, or with ``resume`` where a run stopped for room or paused) to
+    ``settings.t_end``, pausing at the end of the first macro step that reaches ``clock[3]`` (a
+    checkpoint: the macro steps are those of the run without the pause, which ``resume``
+    continues bit for bit). Each macro step (``_macro_step_pairs``) advances every group of the
+    neighbour pairs that may touch within it (``advance_group``), the groups shared between
+    ``settings.lanes`` threads (``balanced_lanes``); a contact found at its end that no group
+    resolved puts the groups of its pair back to be redone as one (``_redo_unresolved``). A
     macro step that fills a particle's contact records is put back whole and the run returns
-    EVENT_OVERFLOW with ``clock`` (the time, the next voidage update, the next walk) set to go on from there once
-    the records have room. With ``flow`` (``orelift.swarm.section``) controlling the flux, the
-    section's fluid velocity and pressure gradient follow the particles at every macro step's
-    end (``flow_update``). Returns (status code, time reached); any other failure of a particle
-    stops the run."""
+    EVENT_OVERFLOW with ``clock`` (the time, the next voidage update, the next walk) set to go on
+    from there once the records have room. With ``settings.voidage_on`` each particle's
+    P_VOIDAGE follows the local solids fraction and with ``mixture_buoyancy`` its P_RHO_BUOY the
+    mixture's density, held for a macro step (the caller sets them for t = 0). With turbulent
+    dispersion each particle's random walk (row i of ``walk``, its stream i) is drawn for all at
+    once over intervals that end macro steps (``walk_all``). With ``flow``
+    (``orelift.swarm.section.SectionFlow``) controlling the flux, the section's fluid velocity and pressure
+    gradient follow the particles at every macro step's end (``flow_update``). Returns (status
+    code, time reached); any other failure of a particle stops the run."""
     n = y0.shape[0]
-    walking = o[O_DISPERSION] != 0
+    t_end = settings.t_end
+    walking = swarm.o[O_DISPERSION] != 0
     lone_walker = walking and n == 1
-    flowing = flow[0][0] != FLOW_VELOCITY
+    flowing = flow.control[0] != FLOW_VELOCITY
+    section_held = n > 1 and (settings.voidage_on or settings.mixture_buoyancy)
     if flowing and not resume:
-        flow_update(
-            True,
-            0.0,
-            y0,
-            p_all,
-            o,
-            events,
-            st,
-            pair_events,
-            n_pair_events,
-            length,
-            pipe_radius,
-            slab,
-            t_out,
-            flow,
-        )
+        flow_update(True, 0.0, y0, swarm, settings.pipe_radius, settings.slab, flow)
     if walking and not resume:
         for i in range(n):
-            walk_start(walk[i], i, o)
-        clock[2] = walk_all(0.0, y0, p_all, o, motion, walk)
+            walk_start(walk[i], i, swarm.o)
+        clock[2] = walk_all(0.0, y0, swarm.p_all, swarm.o, swarm.motion, walk)
     if not resume:
-        start_all(y0, p_all, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
-    open_from = np.zeros(n, dtype=np.int64)
+        start_all(y0, swarm)
     volumes = np.empty(n)
     solid_mass = solid_volume = 0.0
     for i in range(n):
-        volumes[i] = math.pi / 6.0 * p_all[i, P_DP] ** 3
-        solid_mass += p_all[i, P_RHO_P] * volumes[i]
+        volumes[i] = math.pi / 6.0 * swarm.p_all[i, P_DP] ** 3
+        solid_mass += swarm.p_all[i, P_RHO_P] * volumes[i]
         solid_volume += volumes[i]
     rho_solid = solid_mass / solid_volume
-    d_min = 2.0 * radii.min()
     pos = np.empty((n, 3))
     z = np.empty(n)
-    saved = np.empty((n, snapshot_width(work, terms, hs, hist, st, counters, events)))
+    saved = np.empty((n, snapshot_width(swarm)))
     steps_before = np.empty(n, dtype=np.int64)
     alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members released from their group
     t, t_voidage, t_walk = clock[0], clock[1], clock[2]  # the local voidage is held for swarm.macro_step
@@ -744,253 +590,47 @@ def run_swarm(
         touching = np.zeros(0, dtype=np.bool_)
         missed = 0
         if n > 1:
-            dt = min(dt, macro_step)
-            v_bound = relative_speed_bound(t, dt, work, k, st, p_all, o, motion, length, pos)
-            dt = min(dt, skin_fraction * d_min / (4.0 * v_bound))
-            skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
-            candidates = neighbour_pairs(pos, radii, pipe_radius, length, skin)
-            pairs, touching = reachable_pairs(candidates, t, dt, work, k, st, radii, p_all, o, motion, length)
-            while (
-                dt > MIN_MACRO_FRACTION * macro_step
-                and most_clusters_in_a_group(n, pairs, touching) > max_group
-            ):
-                dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
-                pairs, touching = reachable_pairs(
-                    candidates, t, dt, work, k, st, radii, p_all, o, motion, length
-                )
-            for i in range(n):
-                while open_from[i] < n_pair_events[i] and not math.isnan(
-                    pair_events[i, open_from[i], R_T_END]
-                ):
-                    open_from[i] += 1
-            missed = unresolved_contacts(
-                candidates, work, radii, length, pair_events, n_pair_events, open_from
-            ).shape[0]
+            dt, candidates, pairs, touching, missed = _macro_step_pairs(t, dt, swarm, settings, pos)
         t_next = t + dt if t + dt < t_end else t_end
         if walking and t_walk - t_next <= 1e-12 * t_walk:  # the macro step ends the walk's interval
             t_next = min(t_walk, t_end)
         if lone_walker:  # its interval ends at a step's end, as the single particle's does
-            st[0, ST_SOFT] = interval_slack(t, t_next, t_end)
-        pair_first_saved = pair_rows_first(open_from, n_pair_events)
-        pair_saved = np.empty((pair_first_saved[n], pair_events.shape[2]))
-        save_all(
-            saved,
-            pair_saved,
-            pair_first_saved,
-            open_from,
-            work,
-            k,
-            terms,
-            hs,
-            hist,
-            st,
-            counters,
-            p_all,
-            events,
-            pair_events,
-            n_pair_events,
-            steps_before,
-            alone,
+            swarm.st[0, ST_SOFT] = interval_slack(t, t_next, t_end)
+        pair_first_saved = pair_rows_first(swarm.open_from, swarm.n_pair_events)
+        pair_saved = np.empty((pair_first_saved[n], swarm.pair_events.shape[2]))
+        save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone)
+        grouping = group_pairs(n, pairs)
+        codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
+        costs = group_costs(grouping.first, grouping.order, grouping.group, pairs, touching, swarm.st)
+        schedule, lane_first = balanced_lanes(costs, settings.lanes)
+        advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, False)
+        grouping, codes, redone = _redo_unresolved(
+            t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone
         )
-        order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
-        codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
-        schedule, lane_first = balanced_lanes(group_costs(first, order, group, pairs, touching, st), lanes)
-        advance_lanes(
-            schedule,
-            lane_first,
-            codes,
-            t,
-            t_next,
-            order,
-            first,
-            local_pairs,
-            pair_first,
-            radii,
-            work,
-            k,
-            terms,
-            hs,
-            p_all,
-            o,
-            motion,
-            t_out,
-            samples,
-            events,
-            counters,
-            st,
-            pair_events,
-            n_pair_events,
-            open_from,
-            material,
-            length,
-            hist,
-            alone,
-            False,
-        )
-        redone = 0
-        held = np.zeros(n, dtype=np.bool_)  # redone with its group held together
-        while all_ok(codes):  # redo the groups of the unresolved contacts as one, held together
-            unresolved, new_pairs = redoable(
-                unresolved_contacts(candidates, work, radii, length, pair_events, n_pair_events, open_from),
-                pairs,
-                held,
-                n,
-            )
-            if unresolved.shape[0] == 0:
-                break
-            redo = np.zeros(first.shape[0] - 1, dtype=np.bool_)
-            for q in range(unresolved.shape[0]):
-                redo[group[unresolved[q, 0]]] = redo[group[unresolved[q, 1]]] = True
-            back = np.zeros(n, dtype=np.bool_)
-            for i in range(n):
-                back[i] = redo[group[i]]
-            restore_marked(
-                back,
-                saved,
-                pair_saved,
-                pair_first_saved,
-                open_from,
-                work,
-                k,
-                terms,
-                hs,
-                hist,
-                st,
-                counters,
-                p_all,
-                events,
-                pair_events,
-                n_pair_events,
-                samples,
-                alone,
-            )
-            pairs = np.concatenate((pairs, new_pairs))
-            order, first, local, group, pair_first, local_pairs = group_pairs(n, pairs)
-            again = np.unique(group[back])
-            codes = np.zeros(first.shape[0] - 1, dtype=np.int64)
-            advance_lanes(
-                again,
-                np.arange(again.shape[0] + 1),
-                codes,
-                t,
-                t_next,
-                order,
-                first,
-                local_pairs,
-                pair_first,
-                radii,
-                work,
-                k,
-                terms,
-                hs,
-                p_all,
-                o,
-                motion,
-                t_out,
-                samples,
-                events,
-                counters,
-                st,
-                pair_events,
-                n_pair_events,
-                open_from,
-                material,
-                length,
-                hist,
-                alone,
-                True,
-            )
-            held |= back
-            redone += unresolved.shape[0]
         for g in range(codes.shape[0]):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
         if code == status.EVENT_OVERFLOW:  # the whole macro step back, for the caller to make room
-            restore_marked(
-                np.ones(n, dtype=np.bool_),
-                saved,
-                pair_saved,
-                pair_first_saved,
-                open_from,
-                work,
-                k,
-                terms,
-                hs,
-                hist,
-                st,
-                counters,
-                p_all,
-                events,
-                pair_events,
-                n_pair_events,
-                samples,
-                alone,
-            )
+            restore_marked(np.ones(n, dtype=np.bool_), saved, pair_saved, pair_first_saved, swarm, alone)
             break
-        for g in range(codes.shape[0]):
-            size = first[g + 1] - first[g]
-            if size > 1:
-                for i in order[first[g] : first[g + 1]]:
-                    diagnostics[D_GROUP_STEPS] += counters[i, C_STEPS] - steps_before[i] - alone[i]
-                diagnostics[D_GROUPS] += 1
-                diagnostics[D_GROUPED_PARTICLES] += size
-                diagnostics[D_LARGEST_GROUP] = max(diagnostics[D_LARGEST_GROUP], size)
-        diagnostics[D_MACRO_STEPS] += 1
-        diagnostics[D_MISSED_CONTACTS] += missed
-        diagnostics[D_REDONE_CONTACTS] += redone
+        _tally(grouping, codes, swarm.counters, steps_before, alone, missed, redone, diagnostics)
         t = t_next
         if lone_walker:
-            t = st[0, ST_T]
+            t = swarm.st[0, ST_T]
             t_walk = min(t_walk, t)
         fresh = False  # the particles' values in p_all changed: their first stages afresh
-        if n > 1 and (t >= t_end or (t >= t_voidage and (voidage_on or mixture_buoyancy))):
-            for i in range(n):
-                y = work[i, 0]
-                xc, yc, _, _, _, _ = axis(t, y[2], motion)
-                pos[i, 0], pos[i, 1], pos[i, 2] = (
-                    y[0] - xc,
-                    y[1] - yc,
-                    y[2] - length * math.floor(y[2] / length),
-                )
-                z[i] = y[2]
-            if t >= t_end:  # the last step's missed contacts (the others are found by the next step's search)
-                overlapping = neighbour_pairs(pos, radii, pipe_radius, length, 0.0)
-                diagnostics[D_MISSED_CONTACTS] += unresolved_contacts(
-                    overlapping, work, radii, length, pair_events, n_pair_events, open_from
-                ).shape[0]
-            elif t >= t_voidage:  # held through the next swarm.macro_step
-                t_voidage = t + macro_step
-                set_voidage(
-                    local_voidage(z, volumes, pipe_radius, length, slab),
-                    rho_solid,
-                    voidage_on,
-                    mixture_buoyancy,
-                    p_all,
-                )
-                fresh = True
-        if flowing:
-            flow_update(
-                False,
-                t,
-                work[:, 0],
-                p_all,
-                o,
-                events,
-                st,
-                pair_events,
-                n_pair_events,
-                length,
-                pipe_radius,
-                slab,
-                t_out,
-                flow,
+        if n > 1 and (t >= t_end or (t >= t_voidage and section_held)):
+            t_voidage, fresh = _section_update(
+                t, t_voidage, swarm, settings, pos, z, volumes, rho_solid, diagnostics
             )
+        if flowing:
+            flow_update(False, t, swarm.work[:, W_STATE], swarm, settings.pipe_radius, settings.slab, flow)
             fresh = True
         if walking and t_walk <= t < t_end:
-            t_walk = walk_all(t, work[:, 0], p_all, o, motion, walk)
+            t_walk = walk_all(t, swarm.work[:, W_STATE], swarm.p_all, swarm.o, swarm.motion, walk)
             fresh = True
         if fresh and t < t_end:
-            first_stage_all(t, work, k, terms, hs, st, p_all, o, motion, hist)  # with the new values
+            first_stage_all(t, swarm)  # with the new values
         if t >= clock[3]:
             break
     clock[0], clock[1], clock[2] = t, t_voidage, t_walk

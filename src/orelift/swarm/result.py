@@ -411,7 +411,7 @@ def finish_swarm(
     counters: np.ndarray,
     diagnostics: np.ndarray,
     wall: float,
-    flow: tuple,
+    flow: sec.SectionFlow,
     series: np.ndarray | None = None,
 ) -> SwarmResult:
     """The result of a run from its trajectories ``ds`` (in memory, or read lazily from its

@@ -3,68 +3,47 @@ a group whose macro step must be redone (a contact with another group found at i
 full contact record) restarts from exactly where it began, so the redone step is the step it
 would have been.
 
-Saved per particle: the stepper's row (``orelift.core.integrator.ST_*``), its state, first stage
-and the contact load at the step start, the held force terms, the history state and modes, its dashpot
-constant (the one parameter a step changes: the wet contact model sets it per impact), its
-counters, its open wall contact record and its pair contact records from the first one still
-open on.
+Saved per particle: its stepper (``orelift.core.snapshot``), its count of pair contact records
+and those records from the first one still open on.
 """
 
 import numpy as np
 
 from orelift._jit import kernel
-from orelift.core.integrator import ST_I_OUT, ST_N_EV, ST_TOUCHING
-from orelift.core.params import P_CN
+from orelift.core.integrator import ST_I_OUT
+from orelift.core.snapshot import exchange
+from orelift.core.snapshot import snapshot_width as stepper_width
 
 
 @kernel
-def snapshot_width(work, terms, hs, hist, st, counters, events):
+def snapshot_width(swarm):
     """Entries of one particle's saved row (the pair records are kept apart)."""
-    return (
-        3 * work.shape[2]
-        + terms.shape[1] * 3
-        + hs.shape[1]
-        + hist.shape[1] * hist.shape[2]
-        + st.shape[1]
-        + counters.shape[1]
-        + events.shape[2]
-        + 2
-    )
-
-
-@kernel(inline="always")
-def _swap(row, at, arr, save):
-    """Copy the 1-d ``arr`` into ``row[at:]`` (``save``) or back; returns the next free entry."""
-    for c in range(arr.shape[0]):
-        if save:
-            row[at + c] = arr[c]
-        else:
-            arr[c] = row[at + c]
-    return at + arr.shape[0]
+    s = swarm
+    return stepper_width(s.work[0], s.terms[0], s.hs[0], s.hist[0], s.st[0], s.counters[0], s.events[0]) + 1
 
 
 @kernel
-def _exchange(i, row, save, work, k, terms, hs, hist, st, counters, p_all, events, n_pair_events):
-    at = _swap(row, 0, st[i], save)  # first: a restore reads the saved counts below from st
-    at = _swap(row, at, work[i, 0], save)
-    at = _swap(row, at, work[i, 5], save)
-    at = _swap(row, at, k[i, 0], save)
-    at = _swap(row, at, terms[i].reshape(-1), save)
-    at = _swap(row, at, hs[i], save)
-    at = _swap(row, at, hist[i].reshape(-1), save)
-    for c in range(counters.shape[1]):
-        if save:
-            row[at + c] = counters[i, c]
-        else:
-            counters[i, c] = int(row[at + c])
-    at += counters.shape[1]
-    if st[i, ST_TOUCHING] != 0.0:  # the open record (those before it are closed for good)
-        _swap(row, at, events[i, int(st[i, ST_N_EV]) - 1], save)
-    at += events.shape[2]
+def _exchange(i, row, save, swarm):
+    """Particle i's stepper (``orelift.core.snapshot``) and its count of pair records into
+    ``row`` (``save``) or back."""
+    s = swarm
+    at = exchange(
+        row,
+        save,
+        s.p_all[i],
+        s.work[i],
+        s.k[i],
+        s.terms[i],
+        s.hs[i],
+        s.hist[i],
+        s.st[i],
+        s.counters[i],
+        s.events[i],
+    )
     if save:
-        row[at], row[at + 1] = n_pair_events[i], p_all[i, P_CN]
+        row[at] = s.n_pair_events[i]
     else:
-        n_pair_events[i], p_all[i, P_CN] = int(row[at]), row[at + 1]
+        s.n_pair_events[i] = int(row[at])
 
 
 @kernel
@@ -78,54 +57,19 @@ def pair_rows_first(open_from, n_pair_events):
 
 
 @kernel
-def save(
-    i,
-    row,
-    pair_rows,
-    pair_first,
-    open_from,
-    work,
-    k,
-    terms,
-    hs,
-    hist,
-    st,
-    counters,
-    p_all,
-    events,
-    pair_events,
-    n_pair_events,
-):
+def save(i, row, pair_rows, pair_first, swarm):
     """Keep particle i's stepper state in ``row`` and its pair records from ``open_from[i]`` on
-    in ``pair_rows[pair_first[i]:pair_first[i + 1]]``."""
-    _exchange(i, row, True, work, k, terms, hs, hist, st, counters, p_all, events, n_pair_events)
+    in ``pair_rows[pair_first[i]:pair_first[i + 1]]`` (``swarm``: ``orelift.swarm.state.Swarm``)."""
+    _exchange(i, row, True, swarm)
     for r in range(pair_first[i + 1] - pair_first[i]):
-        pair_rows[pair_first[i] + r] = pair_events[i, open_from[i] + r]
+        pair_rows[pair_first[i] + r] = swarm.pair_events[i, swarm.open_from[i] + r]
 
 
 @kernel
-def restore(
-    i,
-    row,
-    pair_rows,
-    pair_first,
-    open_from,
-    work,
-    k,
-    terms,
-    hs,
-    hist,
-    st,
-    counters,
-    p_all,
-    events,
-    pair_events,
-    n_pair_events,
-    samples,
-):
+def restore(i, row, pair_rows, pair_first, swarm):
     """Put particle i back as ``save`` kept it; the samples it wrote since are cleared."""
-    i_out = int(st[i, ST_I_OUT])
-    _exchange(i, row, False, work, k, terms, hs, hist, st, counters, p_all, events, n_pair_events)
-    samples[i, int(st[i, ST_I_OUT]) : i_out] = np.nan
+    i_out = int(swarm.st[i, ST_I_OUT])
+    _exchange(i, row, False, swarm)
+    swarm.samples[i, int(swarm.st[i, ST_I_OUT]) : i_out] = np.nan
     for r in range(pair_first[i + 1] - pair_first[i]):
-        pair_events[i, open_from[i] + r] = pair_rows[pair_first[i] + r]
+        swarm.pair_events[i, swarm.open_from[i] + r] = pair_rows[pair_first[i] + r]

@@ -22,6 +22,7 @@ updated at every macro step's end and held over the next.
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -132,16 +133,15 @@ def contact_impulses(events, st, pair_events, n_pair_events, counted, held, tota
 
 
 @kernel
-def flow_update(
-    first, t, states, p_all, o, events, st, pair_events, n_pair_events, length, pipe_radius, slab, t_out, flow
-):
+def flow_update(first, t, states, swarm, pipe_radius, slab, flow):
     """The section's flow at time t from the particles' states (rows of ``states``): each slab's
     voidage, solids flux, fluid velocity (continuity), wall shear and pressure gradient (the
     fluid's momentum over the interval since the last update; with ``first``, at t = 0, the
     suspended mixture's weight and the wall friction), read back into every particle's P_U,
-    P_RHO_BUOY (and P_USTAR); the window integrals and the output rows up to t. ``flow`` is
-    (control, flux table, friction table, consts, slabs, held, counted, sums, series)."""
+    P_RHO_BUOY (and P_USTAR); the window integrals and the output rows up to t. ``flow``:
+    ``SectionFlow``; ``swarm`` the particles' (``orelift.swarm.state.Swarm``)."""
     control, table, friction, consts, slabs, held, counted, sums, series = flow
+    p_all, length, t_out = swarm.p_all, swarm.length, swarm.t_out
     n = states.shape[0]
     n_s = max(1, int(length / slab))
     width = length / n_s
@@ -153,7 +153,9 @@ def flow_update(
     dt = t - sums[U_T_LAST]
     total = np.empty(n)
     wall = np.empty(n)
-    contact_impulses(events, st, pair_events, n_pair_events, counted, held, total, wall)
+    contact_impulses(
+        swarm.events, swarm.st, swarm.pair_events, swarm.n_pair_events, counted, held, total, wall
+    )
     solids = np.zeros(n_s)
     flux_s = np.zeros(n_s)
     reaction = np.zeros(n_s)
@@ -221,7 +223,7 @@ def flow_update(
         slabs[s, SL_EPS_U] = eps_u[s]
         g_mean += slabs[s, SL_G] / n_s
     momentum += rho_f * u_mean * fluid_volume * cell
-    pipe = o[O_DISPERSION] == DISPERSION_PIPE
+    pipe = swarm.o[O_DISPERSION] == DISPERSION_PIPE
     for i in range(n):
         s0, s1, w1 = slab_weights(states[i, 2], length, width, n_s)
         u = (1.0 - w1) * slabs[s0, SL_U] + w1 * slabs[s1, SL_U]
@@ -335,14 +337,32 @@ def flux_case(case, solids_fraction: float):
     return c
 
 
-def flow_arrays(case, n: int, n_out: int, rho_solid: float, slab: float) -> tuple:
-    """The ``flow`` tuple of ``orelift.swarm.driver.run_swarm`` for ``case`` (empty arrays of the
-    same types with flow.control = "velocity")."""
+class SectionFlow(NamedTuple):
+    """The coupled section's flow that ``flow_update`` carries from one macro step to the next:
+    the control (``FLOW_*``, one entry), the prescribed flux's table (t, j) and the friction
+    factor's (Re, f_D), the constants (``K_*``), each slab's values (``SL_*``), each particle's
+    held velocity and impulse (``H_*``) and its wall and pair records counted so far, the window
+    integrals (``U_*``, ``I_*``) and the series at the output times (``S_*``)."""
+
+    control: np.ndarray
+    table: np.ndarray
+    friction: np.ndarray
+    consts: np.ndarray
+    slabs: np.ndarray
+    held: np.ndarray
+    counted: np.ndarray
+    sums: np.ndarray
+    series: np.ndarray
+
+
+def flow_arrays(case, n: int, n_out: int, rho_solid: float, slab: float) -> SectionFlow:
+    """The section's flow (``SectionFlow``) for ``case`` at t = 0 (empty arrays of the same types
+    with flow.control = "velocity")."""
     control = np.array([FLOW_CONTROLS[case.flow.control]], dtype=np.int64)
     sums = np.zeros(N_SUMS)
     sums[U_WINDOW_T0] = np.nan
     if control[0] == FLOW_VELOCITY:
-        return (
+        return SectionFlow(
             control,
             np.zeros((2, 2)),
             np.zeros((2, 2)),
@@ -360,7 +380,7 @@ def flow_arrays(case, n: int, n_out: int, rho_solid: float, slab: float) -> tupl
     consts[K_WINDOW_START] = case.window_start
     consts[K_RHO_SOLID] = rho_solid
     n_slabs = max(1, int(case.swarm.length / slab))
-    return (
+    return SectionFlow(
         control,
         np.array(case.flow.table(), dtype=float),
         friction_table(case.riser.roughness, case.riser.diameter),
@@ -394,12 +414,12 @@ def distribution_parameter(case, profile) -> float:
     return flow / held / bulk_ratio(case)
 
 
-def section_report(case, flow: tuple, solids_fraction: float, rho_solid: float, profile) -> dict:
+def section_report(case, flow: SectionFlow, solids_fraction: float, rho_solid: float, profile) -> dict:
     """Over the averaging window (from the first update in it): -dp/dz and its parts in the
     mixture's momentum balance, the flows, slip and delivered concentration, and the pump head,
     hydraulic power and specific energy of a riser of riser.length (the pressure rise above the
     sea's water column, which the sea supplies at the intake)."""
-    sums = flow[7]
+    sums = flow.sums
     t0, t1 = sums[U_WINDOW_T0], sums[U_T_LAST]
     span = t1 - t0
     rho_f, g = case.fluid.density, 9.81 if case.forces.gravity else 0.0

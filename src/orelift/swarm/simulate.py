@@ -17,7 +17,8 @@ import numpy as np
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.dispersion import N_WALK
-from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST, ST_I_OUT, ST_N_EV
+from orelift.core.dopri import N_STAGES
+from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST, N_WORK, ST_I_OUT, ST_N_EV
 from orelift.core.params import (
     GRAVITY,
     N_SAMPLE,
@@ -39,7 +40,8 @@ from orelift.swarm.driver import N_DIAGNOSTICS, local_voidage, run_swarm, set_vo
 from orelift.swarm.pair import pair_material
 from orelift.swarm.population import initial_positions, population
 from orelift.swarm.result import SwarmResult, build_swarm_dataset, finish_swarm
-from orelift.swarm.section import U_ROW, flow_arrays, flux_case
+from orelift.swarm.section import U_ROW, SectionFlow, flow_arrays, flux_case
+from orelift.swarm.state import Settings, Swarm
 
 
 def particle_case(case: Case, diameter: float, density: float, position, velocity) -> Case:
@@ -157,7 +159,7 @@ class SwarmRun:
     hist: np.ndarray
     clock: np.ndarray  # the time reached, the next voidage update, the next walk, the pause
     walk: np.ndarray
-    flow: tuple
+    flow: SectionFlow
     material: np.ndarray
     slab: float
     voidage_on: bool
@@ -217,8 +219,8 @@ class SwarmRun:
             pair_events=np.full((n, capacity, N_PAIR_FIELDS), np.nan),
             n_pair=np.zeros(n, dtype=np.int64),
             counters=np.zeros((n, N_COUNTERS), dtype=np.int64),
-            work=np.zeros((n, 6, y0.shape[1])),  # N_STATE, or N_STATE_SPIN with spin
-            k=np.zeros((n, 7, y0.shape[1])),
+            work=np.zeros((n, N_WORK, y0.shape[1])),  # N_STATE, or N_STATE_SPIN with spin
+            k=np.zeros((n, N_STAGES, y0.shape[1])),
             terms=np.zeros((n, N_TERMS, 3)),
             hs=np.zeros((n, N_HS)),
             st=np.zeros((n, N_ST)),
@@ -289,11 +291,49 @@ class SwarmRun:
         self.samples[:, -rows:] = np.nan
         self.st[:, ST_I_OUT] -= rows
         if self.case.flow.control != "velocity":
-            series, sums = self.flow[8], self.flow[7]
+            series, sums = self.flow.series, self.flow.sums
             series[:] = np.roll(series, -rows, axis=0)
             series[-rows:] = np.nan
             sums[U_ROW] -= rows
         self.base += rows
+
+    def swarm(self, t_out: np.ndarray) -> Swarm:
+        """The particles' arrays as ``run_swarm`` takes them, sampled at ``t_out``."""
+        return Swarm(
+            radii=self.diameters / 2,
+            p_all=self.p_all,
+            work=self.work,
+            k=self.k,
+            terms=self.terms,
+            hs=self.hs,
+            hist=self.hist,
+            st=self.st,
+            counters=self.counters,
+            events=self.events,
+            samples=self.samples,
+            pair_events=self.pair_events,
+            n_pair_events=self.n_pair,
+            open_from=np.zeros(len(self.cases), dtype=np.int64),
+            o=self.o,
+            motion=self.motion,
+            t_out=t_out,
+            material=self.material,
+            length=self.case.swarm.length,
+        )
+
+    def settings(self) -> Settings:
+        """How ``run_swarm`` steps this run, and its section."""
+        return Settings(
+            t_end=self.case.duration,
+            macro_step=self.macro,
+            skin_fraction=self.case.swarm.skin,
+            max_group=self.case.swarm.max_group,
+            lanes=numba.get_num_threads(),
+            pipe_radius=self.case.riser.diameter / 2,
+            slab=self.slab,
+            voidage_on=self.voidage_on,
+            mixture_buoyancy=self.mixture,
+        )
 
     def advance(self, t_pause: float = np.inf) -> None:
         """Integrate on to the end of the first macro step that reaches ``t_pause`` (or to the end,
@@ -305,38 +345,13 @@ class SwarmRun:
         while True:
             code, _ = run_swarm(
                 self.y0,
-                self.case.duration,
-                self.macro,
-                self.case.swarm.skin,
-                self.case.swarm.max_group,
-                self.diameters / 2,
-                self.p_all,
-                self.o,
-                self.motion,
-                window,
-                self.samples,
-                self.events,
-                self.counters,
-                self.work,
-                self.k,
-                self.terms,
-                self.hs,
-                self.st,
-                self.pair_events,
-                self.n_pair,
-                self.material,
-                self.case.swarm.length,
-                self.case.riser.diameter / 2,
-                self.hist,
-                self.slab,
-                self.voidage_on,
-                self.mixture,
-                numba.get_num_threads(),
-                self.diagnostics,
+                self.swarm(window),
+                self.settings(),
                 self.clock,
-                self.started,
+                self.diagnostics,
                 self.walk,
                 self.flow,
+                self.started,
             )
             self.started = True
             if code != status.EVENT_OVERFLOW:
@@ -370,7 +385,7 @@ class SwarmRun:
             self.diagnostics,
             self.wall,
             self.flow,
-            self.flow[8][:done],
+            self.flow.series[:done],
         )
 
 

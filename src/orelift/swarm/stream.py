@@ -116,10 +116,10 @@ def flush(run, final: bool = False) -> None:
     _array(group, "x_rel")[:, span] = rows[:, :, 0] - axis_x[None, :]
     _array(group, "y_rel")[:, span] = rows[:, :, 1] - axis_y[None, :]
     coupled = run.case.flow.control != "velocity"
-    done = filled if final or not coupled else min(filled, int(run.flow[7][U_ROW]))
+    done = filled if final or not coupled else min(filled, int(run.flow.sums[U_ROW]))
     if coupled:
         for name, col, _, _ in SECTION_SERIES:
-            _array(group, name)[run.base : run.base + done] = run.flow[8][:done, col]
+            _array(group, name)[run.base : run.base + done] = run.flow.series[:done, col]
     wall, pair = closed_records(run, final)
     run.written = tuple(
         append_records(group[name], rows, owners, written)
@@ -135,7 +135,7 @@ def closed_records(run, final: bool) -> tuple[tuple[np.ndarray, np.ndarray], tup
     records before its first open one (neither past what the coupled section has counted), or
     all if ``final``."""
     coupled = run.case.flow.control != "velocity"
-    counted = run.flow[6]
+    counted = run.flow.counted
     wall: list[np.ndarray] = []
     pair: list[np.ndarray] = []
     owners: tuple[list[np.ndarray], list[np.ndarray]] = ([], [])

@@ -1,0 +1,66 @@
+"""A stepper's state saved and put back (``orelift.core.integrator``): everything that a call of
+``advance`` changes and the next one reads, so that a stepper put back goes on exactly as it
+would have from where it was saved (the swarm redoes macro steps so, ``orelift.swarm.rollback``).
+
+Saved: the stepper's row (``ST_*``), the state, the first stage and the contact load at the step
+start, the held force terms, the history state and modes, the counters, the open wall contact
+record (those before it are closed for good) and the dashpot constant p[P_CN] (the one parameter
+a step changes: the wet contact model sets it per impact).
+"""
+
+from orelift._jit import kernel
+from orelift.core.integrator import ST_N_EV, ST_TOUCHING, W_LOAD, W_STATE
+from orelift.core.params import P_CN
+
+
+@kernel
+def snapshot_width(work, terms, hs, hist, st, counters, events):
+    """Entries of a snapshot of the stepper with these arrays (one particle's)."""
+    return (
+        3 * work.shape[1]
+        + terms.size
+        + hs.shape[0]
+        + hist.size
+        + st.shape[0]
+        + counters.shape[0]
+        + events.shape[1]
+        + 1
+    )
+
+
+@kernel(inline="always")
+def _swap(row, at, arr, save):
+    """Copy the 1-d ``arr`` into ``row[at:]`` (``save``) or back; returns the next free entry."""
+    for c in range(arr.shape[0]):
+        if save:
+            row[at + c] = arr[c]
+        else:
+            arr[c] = row[at + c]
+    return at + arr.shape[0]
+
+
+@kernel
+def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
+    """Save the stepper into ``row`` (``save``), or put it back from there; returns the entries
+    used (``snapshot_width``)."""
+    at = _swap(row, 0, st, save)  # first: a restore reads the saved counts below from st
+    at = _swap(row, at, work[W_STATE], save)
+    at = _swap(row, at, work[W_LOAD], save)
+    at = _swap(row, at, k[0], save)
+    at = _swap(row, at, terms.reshape(-1), save)
+    at = _swap(row, at, hs, save)
+    at = _swap(row, at, hist.reshape(-1), save)
+    for c in range(counters.shape[0]):
+        if save:
+            row[at + c] = counters[c]
+        else:
+            counters[c] = int(row[at + c])
+    at += counters.shape[0]
+    if st[ST_TOUCHING] != 0.0:
+        _swap(row, at, events[int(st[ST_N_EV]) - 1], save)
+    at += events.shape[1]
+    if save:
+        row[at] = p[P_CN]
+    else:
+        p[P_CN] = row[at]
+    return at + 1
