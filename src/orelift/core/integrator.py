@@ -413,7 +413,7 @@ def _step_length(h, t, t_stop, soft, p, step_fixed, in_phase, impact, touching, 
     return h, h_uncut, False
 
 
-@kernel
+@kernel(inline="always")
 def _wall_crossings(t, h, y, ynew, k, d_cur, d_new, p, o, motion, in_phase, touching, buf, cs):
     """Where on the dense output of an accepted step from (t, y) to ynew the wall contact
     changes: the step's cut (theta), whether the contact phase starts (``enter``) or ends
@@ -472,7 +472,7 @@ def _sample_step(
     return i_out, o[O_HISTORY] == 1 and i_out > i0
 
 
-@kernel
+@kernel(inline="always")
 def _next_stage(
     t,
     y,

@@ -91,15 +91,13 @@ def overlap(t, y, p, o, motion):
 
 
 @kernel(inline="always")
-def _fluid_forces(t, y, xc, yc, vcx, vcy, acx, acy, p, o, terms, hist, hs):
+def _fluid_forces(t, y, xc, yc, vcx, vcy, acx, acy, rho, mu, dp, vol, rotating, p, o, terms, hist, hs):
     """The fluid's forces of eq. 1 into their rows of ``terms``, the others zero: drag with the
     wall factors (eqs. 3-6) or in the suspension's voidage, Saffman-Mei lift (eqs. 7-10), the
     pressure gradient, gravity with buoyancy, the history force (C_H of eq. 11), and with
-    rotation the spin lift. Returns the fluid velocity (ux, uy), the offset from the axis (dx, dy), the shear
-    du_z/dr / r (g), the fluid's lateral acceleration (acx, acy) and the viscous torque."""
-    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
-    vol = math.pi / 6.0 * dp * dp * dp
-    rotating = o[O_ROTATION] == 1
+    rotation the spin lift. Returns the fluid velocity (ux, uy), the offset from the axis
+    (dx, dy), the shear du_z/dr / r (g), the fluid's lateral acceleration (acx, acy) and the
+    viscous torque."""
     tx = ty = tz = 0.0
     ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
     if o[O_DISPERSION]:  # the fluctuation seen enters the slip, not the fluid's acceleration
@@ -160,65 +158,6 @@ def _fluid_forces(t, y, xc, yc, vcx, vcy, acx, acy, p, o, terms, hist, hs):
 
 
 @kernel(inline="always")
-def _wall_contact(y, xc, yc, vcx, vcy, p, o, rotating, terms, dydt, tx, ty, tz):
-    """The wall's contact force into its row of ``terms`` and the tangential spring's rate into
-    dydt[6:9] (eqs. 13-21), where the particle overlaps the wall; with rotation its torque and
-    the rolling resistance added to (tx, ty, tz), which it returns."""
-    dp = p[P_DP]
-    delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
-    if delta > 0.0:
-        rx, ry, rz = y[3] - vwx, y[4] - vwy, y[5] - vwz  # relative to the wall
-        half = 0.5 * dp
-        if rotating:  # the contact point's velocity: + omega x r_c, r_c = -(d/2) n
-            rx -= half * (y[10] * nz - y[11] * ny)
-            ry -= half * (y[11] * nx - y[9] * nz)
-            rz -= half * (y[9] * ny - y[10] * nx)
-        fx, fy, fz, dydt[6], dydt[7], dydt[8] = contact_force(
-            delta,
-            nx,
-            ny,
-            nz,
-            rx,
-            ry,
-            rz,
-            y[6],
-            y[7],
-            y[8],
-            p[P_KN],
-            p[P_KT0],
-            p[P_CN],
-            p[P_CT],
-            p[P_M_DAMP],
-            p[P_MU_C],
-            o[O_CLIPPED],
-        )
-        terms[T_CONTACT, 0] = fx
-        terms[T_CONTACT, 1] = fy
-        terms[T_CONTACT, 2] = fz
-        if rotating:  # torque of the contact force at r_c, -(d/2) n x F, and rolling resistance
-            tx -= half * (ny * fz - nz * fy)
-            ty -= half * (nz * fx - nx * fz)
-            tz -= half * (nx * fy - ny * fx)
-            if p[P_MU_R] > 0.0:
-                mx, my, mz = rolling_torque(
-                    y[9],
-                    y[10],
-                    y[11],
-                    nx,
-                    ny,
-                    nz,
-                    fx * nx + fy * ny + fz * nz,
-                    half,
-                    p[P_MU_R],
-                    ROLLING_OMEGA_0,
-                )
-                tx += mx
-                ty += my
-                tz += mz
-    return tx, ty, tz
-
-
-@kernel(inline="always")
 def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=True):
     """Fill ``terms`` (one row per term of ``orelift.core.params.TERMS``, in N) and the state
     derivative ``dydt``.
@@ -231,7 +170,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     fresh call: ``solver.contact_fluid_forces = "held"``, docs/model.md §4) and only the contact
     force and the assembly are evaluated (not with rotation or the path derivative of F_AM).
     """
-    rho, dp = p[P_RHO_F], p[P_DP]
+    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
     vol = math.pi / 6.0 * dp * dp * dp
     m_p = p[P_RHO_P] * vol
 
@@ -241,7 +180,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     ux = uy = dx = dy = g = 0.0
     if fresh:
         ux, uy, dx, dy, g, acx, acy, tx, ty, tz = _fluid_forces(
-            t, y, xc, yc, vcx, vcy, acx, acy, p, o, terms, hist, hs
+            t, y, xc, yc, vcx, vcy, acx, acy, rho, mu, dp, vol, rotating, p, o, terms, hist, hs
         )
     else:  # the rows written below start from zero; the fluid rows stay
         for i in range(3):
@@ -252,7 +191,56 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     dydt[7] = 0.0
     dydt[8] = 0.0
     if o[O_CONTACT] and in_contact:
-        tx, ty, tz = _wall_contact(y, xc, yc, vcx, vcy, p, o, rotating, terms, dydt, tx, ty, tz)
+        delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
+        if delta > 0.0:
+            rx, ry, rz = y[3] - vwx, y[4] - vwy, y[5] - vwz  # relative to the wall
+            half = 0.5 * dp
+            if rotating:  # the contact point's velocity: + omega x r_c, r_c = -(d/2) n
+                rx -= half * (y[10] * nz - y[11] * ny)
+                ry -= half * (y[11] * nx - y[9] * nz)
+                rz -= half * (y[9] * ny - y[10] * nx)
+            fx, fy, fz, dydt[6], dydt[7], dydt[8] = contact_force(
+                delta,
+                nx,
+                ny,
+                nz,
+                rx,
+                ry,
+                rz,
+                y[6],
+                y[7],
+                y[8],
+                p[P_KN],
+                p[P_KT0],
+                p[P_CN],
+                p[P_CT],
+                p[P_M_DAMP],
+                p[P_MU_C],
+                o[O_CLIPPED],
+            )
+            terms[T_CONTACT, 0] = fx
+            terms[T_CONTACT, 1] = fy
+            terms[T_CONTACT, 2] = fz
+            if rotating:  # torque of the contact force at r_c, -(d/2) n x F, and rolling resistance
+                tx -= half * (ny * fz - nz * fy)
+                ty -= half * (nz * fx - nx * fz)
+                tz -= half * (nx * fy - ny * fx)
+                if p[P_MU_R] > 0.0:
+                    mx, my, mz = rolling_torque(
+                        y[9],
+                        y[10],
+                        y[11],
+                        nx,
+                        ny,
+                        nz,
+                        fx * nx + fy * ny + fz * nz,
+                        half,
+                        p[P_MU_R],
+                        ROLLING_OMEGA_0,
+                    )
+                    tx += mx
+                    ty += my
+                    tz += mz
     if rotating:
         inv_i = 1.0 / (SPHERE_INERTIA * m_p * dp * dp)
         dydt[9] = tx * inv_i
