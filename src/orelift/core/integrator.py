@@ -63,6 +63,7 @@ from orelift.core.stepper import (
     N_CS,
     NAN_RETRIES,
     all_finite,
+    controller_start,
     crossing_feed,
     crossing_result,
     crossing_start,
@@ -541,10 +542,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     n_ev, i_out, d_cur = int(st[ST_N_EV]), int(st[ST_I_OUT]), st[ST_D_CUR]
     fluid_at_t = st[ST_FLUID_AT_T] != 0.0
     code = int(st[ST_CODE])
-    rejected = False
-    h_rejected = err_rejected = 0.0  # the last rejected trial
-    nan_trials = 0  # trials in a row whose state had NaN
-    h_uncut = h  # the step before the cut at t_stop
+    rejected, h_rejected, err_rejected, nan_trials, h_uncut = controller_start(h)
 
     while t < t_stop and code == status.OK:
         if counters[C_STEPS] >= o[O_MAX_STEPS]:

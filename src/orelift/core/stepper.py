@@ -95,6 +95,13 @@ def shrunk_step(h, err, rejected, h_rejected, err_rejected):
 
 
 @kernel(inline="always")
+def controller_start(h):
+    """The step-size controller's state at the start of a run of steps from h: (no rejection
+    yet, the last rejected trial's h and err, the NaN trials in a row, the step before a cut)."""
+    return False, 0.0, 0.0, 0, h
+
+
+@kernel(inline="always")
 def rejected_step(h, err, rejected, h_rejected, err_rejected):
     """After the trial h with error err is rejected: (the step to retry, the last rejected
     trial's h and err), by ``shrunk_step``."""

@@ -808,10 +808,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     hold_option, history = o[params.O_HOLD_FLUID] == 1, o[params.O_HISTORY] != 0
     i_out = int(st[members[0], ST_I_OUT])
     accepted = 0
-    rejected = False
-    h_rejected = err_rejected = 0.0  # the last rejected trial
-    nan_trials = 0  # trials in a row whose state had NaN
-    h_uncut = h  # the step before the cut at t1
+    rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
     released[:] = False
     while t < t1 and code == status.OK:
         h, contact_step = _step_limit(h, t, grp, h_free, n_steps_contact, g)
