@@ -265,8 +265,9 @@ N_ST = 11
 
 
 @kernel(inline="always")
-def _store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code):
-    """The stepper's scalar state into its row ``st`` (``ST_*``)."""
+def store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code):
+    """The stepper's scalar state into its row ``st`` (``ST_*``): by ``advance`` and ``start``, and
+    by a group that hands a particle back (``orelift.swarm.cluster``)."""
     st[ST_T] = t
     st[ST_H] = h
     st[ST_H_CONTACT] = h_contact
@@ -366,7 +367,7 @@ def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, ter
         sample(t, y, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
         i_out += 1
     # the fluid rows of ``terms`` are those at (t, y)
-    _store(
+    store(
         st,
         t,
         min(p[P_H_FREE], 1e-3 * (1.0 / p[P_FREQ])),
@@ -624,4 +625,4 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
 
     if t >= t_stop and h < h_uncut:  # the cut step: the next call goes on at the length before it
         h = h_uncut
-    _store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code)
+    store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code)

@@ -25,13 +25,11 @@ from orelift.core.integrator import (
     C_STEPS,
     E_T_HERTZ,
     ST_CODE,
-    ST_D_CUR,
+    ST_FLUID_AT_T,
     ST_H,
     ST_H_CONTACT,
     ST_I_OUT,
-    ST_IN_PHASE,
     ST_N_EV,
-    ST_T,
     ST_TOUCHING,
     W_LOAD,
     W_STATE,
@@ -41,6 +39,7 @@ from orelift.core.integrator import (
     may_touch,
     open_record,
     sample,
+    store,
     wall_speed,
 )
 from orelift.core.rhs import force_terms, overlap, slip_and_rate
@@ -754,16 +753,24 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
         i = grp.members[m]
         grp.work[i, W_STATE, :ns] = g.yy[m * ns : (m + 1) * ns]
         row = grp.st[i]
-        row[ST_T] = t
-        row[ST_H] = h
-        row[ST_IN_PHASE] = g.wall_open[m]
-        row[ST_TOUCHING] = g.wall_open[m]
-        row[ST_I_OUT] = i_out
-        row[ST_D_CUR] = g.wall_in[m]
+        n_ev, h_contact = int(row[ST_N_EV]), row[ST_H_CONTACT]
         if g.wall_open[m]:
-            row[ST_H_CONTACT] = grp.events[i, int(row[ST_N_EV]) - 1, E_T_HERTZ] / n_steps_contact
-        if code != status.OK:
-            row[ST_CODE] = code
+            h_contact = grp.events[i, n_ev - 1, E_T_HERTZ] / n_steps_contact
+        touching = g.wall_open[m] != 0
+        row_code = code if code != status.OK else int(row[ST_CODE])
+        store(
+            row,
+            t,
+            h,
+            h_contact,
+            touching,
+            touching,
+            n_ev,
+            i_out,
+            g.wall_in[m],
+            row[ST_FLUID_AT_T] != 0.0,
+            row_code,
+        )
 
 
 @kernel
