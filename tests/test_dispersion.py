@@ -11,7 +11,7 @@ import pytest
 
 from orelift.config import ConfigError, load_case, make_case
 from orelift.core.dispersion import N_WALK, W_XI, local_turbulence, next_interval, refresh, walk_start
-from orelift.core.params import O_SEED, P_USTAR, P_UT_X, S_FLUCTUATION, pack
+from orelift.core.params import S_FLUCTUATION, own_params, pack
 from orelift.core.random_stream import normal_pair
 from orelift.physics.turbulence import ou_interval, pipe_turbulence, seen_time_scales
 from orelift.simulate import simulate, simulate_many
@@ -46,32 +46,33 @@ def _tracers(y0, t_sample, p, o, motion, radius, drift_on):
     """Fluid tracers moved by the walk alone (velocity = the fluctuation held over each interval;
     the riser at rest, so the mean flow is axial and leaves r alone), reflected perfectly at the
     pipe's wall (position and lateral velocity, Wilson & Flesch 1993). ``drift_on`` False omits
-    the well-mixed drift (the walk the criterion rejects). Radii at the sample times."""
+    the well-mixed drift (the walk the criterion rejects). Radii at the sample times. ``p`` and
+    ``o`` are one-row record arrays (a record itself cannot enter a parallel loop)."""
     n = y0.shape[0]
     out = np.empty((n, t_sample.shape[0]))
     for i in numba.prange(n):
         y = y0[i].copy()
-        pi = p.copy()
+        mine = own_params(p[0])  # the tracer's own particle record, mine[0]
         walk = np.zeros(N_WALK)
-        walk_start(walk, i, o)
+        walk_start(walk, i, o[0])
         t = 0.0
         for j in range(t_sample.shape[0]):
             while t < t_sample[j]:
-                dt = min(next_interval(t, y, pi, o, motion, walk), t_sample[j] - t)
+                dt = min(next_interval(t, y, mine[0], o[0], motion, walk), t_sample[j] - t)
                 if drift_on:
-                    refresh(t, dt, y, pi, o, motion, walk)
-                    ux, uy = pi[P_UT_X], pi[P_UT_X + 1]
+                    refresh(t, dt, y, mine[0], o[0], motion, walk)
+                    ux, uy = mine[0].ut_x, mine[0].ut_y
                 else:  # the same walk without d sigma / dr
-                    dx, dy, r, s_lat, s_ax, _, t_l, wx, wy, wz = local_turbulence(t, y, pi, o, motion)
+                    dx, dy, r, s_lat, s_ax, _, t_l, wx, wy, wz = local_turbulence(t, y, mine[0], o[0], motion)
                     tx, ty, _ = seen_time_scales(t_l, s_lat, walk[5], walk[6], walk[7])
                     walk[8] = dt
-                    a, b = normal_pair(o[O_SEED], i, 3 * int(walk[3]))
-                    c, d = normal_pair(o[O_SEED], i, 3 * int(walk[3]) + 1)
+                    a, b = normal_pair(o[0].seed, i, 3 * int(walk[3]))
+                    c, d = normal_pair(o[0].seed, i, 3 * int(walk[3]) + 1)
                     walk[3] += 1
                     walk[W_XI], mx = ou_interval(walk[W_XI], 0.0, tx, dt, a, b)
                     walk[W_XI + 1], my = ou_interval(walk[W_XI + 1], 0.0, ty, dt, c, d)
                     ux, uy = s_lat * mx, s_lat * my
-                    pi[P_UT_X], pi[P_UT_X + 1] = ux, uy
+                    mine[0].ut_x, mine[0].ut_y = ux, uy
                 y[0] += ux * dt
                 y[1] += uy * dt
                 r = math.hypot(y[0], y[1])
@@ -84,10 +85,10 @@ def _tracers(y0, t_sample, p, o, motion, radius, drift_on):
                         walk[W_XI] -= 2.0 * xn * ex
                         walk[W_XI + 1] -= 2.0 * xn * ey
                     un = ux * ex + uy * ey
-                    pi[P_UT_X] -= 2.0 * un * ex
-                    pi[P_UT_X + 1] -= 2.0 * un * ey
+                    mine[0].ut_x -= 2.0 * un * ex
+                    mine[0].ut_y -= 2.0 * un * ey
                 t += dt
-                wx, wy, wz = local_turbulence(t, y, pi, o, motion)[7:]
+                wx, wy, wz = local_turbulence(t, y, mine[0], o[0], motion)[7:]
                 y[3] += wx  # a tracer moves with the fluid it sees
                 y[4] += wy
                 y[5] += wz
@@ -108,9 +109,9 @@ def _radial_profile(drift_on: bool, n: int, last: float) -> np.ndarray:
     phi = 2 * math.pi * rng.random(n)
     y0 = np.zeros((n, 9))
     y0[:, 0], y0[:, 1] = r * np.cos(phi), r * np.sin(phi)
-    t_axis = pipe_turbulence(0.0, case.riser.diameter / 2, p[P_USTAR], 1e-6)[3]
+    t_axis = pipe_turbulence(0.0, case.riser.diameter / 2, p["ustar"], 1e-6)[3]
     t_sample = np.linspace(20, last, 21) * t_axis
-    radii = _tracers(y0, t_sample, p, o, motion, radius, drift_on)
+    radii = _tracers(y0, t_sample, np.array([p]), np.array([o]), motion, radius, drift_on)
     counts, _ = np.histogram((radii / radius) ** 2, bins=10, range=(0, 1))
     return counts / counts.mean()
 

@@ -151,14 +151,13 @@ def test_contact_force_normal_only(case):
         }
     )
     p, o, motion = pack(c)
-    from orelift.core.params import P_CN, P_KN, P_M_DAMP
 
     delta = 2e-6
     s = np.zeros(N_STATE)
     s[0] = c.riser.diameter / 2 - c.particle.diameter / 2 + delta
     s[3] = 0.1  # moving into the wall
     terms, _ = evaluate(c, s, in_contact=True)
-    fn = p[P_KN] * delta**1.5 + p[P_CN] * delta**0.25 * math.sqrt(p[P_KN] * p[P_M_DAMP]) * 0.1
+    fn = p["kn"] * delta**1.5 + p["cn"] * delta**0.25 * math.sqrt(p["kn"] * p["m_damp"]) * 0.1
     np.testing.assert_allclose(terms[T_CONTACT], [-fn, 0, 0], rtol=1e-11)
     terms_free, _ = evaluate(c, s, in_contact=False)
     assert not terms_free[T_CONTACT].any()

@@ -25,15 +25,6 @@ from orelift.config import load_case
 from orelift.core.params import (
     N_STATE,
     N_TERMS,
-    P_DP,
-    P_EPS,
-    P_KT0,
-    P_MU_C,
-    P_MU_F,
-    P_N,
-    P_RADIUS,
-    P_RHO_F,
-    P_U,
     T_CONTACT,
     TERMS,
     pack,
@@ -64,14 +55,14 @@ CASES = {
 def random_states(case, rng):
     """(times, states, in_contact) at random states; the contact ones overlap the wall."""
     p, _, _ = pack(case)
-    R, d = p[P_RADIUS], p[P_DP]
+    R, d = p["radius"], p["dp"]
     free_r = R - d / 2
     n = N_FREE + N_CONTACT
     t = rng.uniform(0.0, 10.0, n)
     kind = rng.integers(0, 3, N_FREE)  # near the axis (inside the smoothing), anywhere, near the wall
     r = np.where(
         kind == 0,
-        p[P_EPS] * R * rng.uniform(0, 1, N_FREE),
+        p["eps"] * R * rng.uniform(0, 1, N_FREE),
         np.where(
             kind == 1,
             free_r * np.sqrt(rng.uniform(0, 1, N_FREE)),
@@ -86,7 +77,7 @@ def random_states(case, rng):
     y[:, 0] = xc + r * np.cos(theta)
     y[:, 1] = yc + r * np.sin(theta)
     y[:, 2] = rng.uniform(-5, 5, n)
-    uz = np.array([axial_profile(PROFILE_POWER_LAW, p[P_U], R, p[P_N], p[P_EPS], ri)[0] for ri in r])
+    uz = np.array([axial_profile(PROFILE_POWER_LAW, p["u"], R, p["n"], p["eps"], ri)[0] for ri in r])
     direction = rng.normal(size=(n, 3))
     direction /= np.linalg.norm(direction, axis=1)[:, None]
     slip = 10 ** rng.uniform(-5.5, 0.7, n)[:, None] * direction  # Re_p from 0.05 to 7.5e4
@@ -129,10 +120,10 @@ def spring_in_band(case, t, y, q):
     n = normal(case, t, y)
     fn = terms[T_CONTACT] @ n
     xc, yc, *_ = riser_motion(case, t)
-    delta = math.hypot(y[0] - xc, y[1] - yc) - (p[P_RADIUS] - p[P_DP] / 2)
-    kt = p[P_KT0] * math.sqrt(delta)
+    delta = math.hypot(y[0] - xc, y[1] - yc) - (p["radius"] - p["dp"] / 2)
+    kt = p["kt0"] * math.sqrt(delta)
     tangent = np.cross(n, [0.0, 0.0, 1.0]) * math.cos(t) + np.array([0.0, 0.0, 1.0]) * math.sin(t)
-    y[6:9] = tangent * q * p[P_MU_C] * abs(fn) / kt
+    y[6:9] = tangent * q * p["mu_c"] * abs(fn) / kt
     return y
 
 
@@ -183,7 +174,7 @@ def ulp_sensitivity(case, t, y, flag, ref_terms, ref_dydt):
         for sign in (-1.0, 1.0):
             y2, p2, t2 = y.copy(), p.copy(), t
             if i == "R":
-                p2[P_RADIUS] += 2 * sign * np.spacing(p[P_RADIUS])
+                p2["radius"] += 2 * sign * np.spacing(p["radius"])
             elif i == "t":
                 t2 = t + sign * dt
             else:
@@ -198,7 +189,7 @@ def ulp_sensitivity(case, t, y, flag, ref_terms, ref_dydt):
 def coverage(case, t, y, flags, ref_terms):
     """Which branches of the physics the states reached."""
     p, _, _ = pack(case)
-    rho, mu, d = p[P_RHO_F], p[P_MU_F], p[P_DP]
+    rho, mu, d = p["rho_f"], p["mu_f"], p["dp"]
     seen = {
         "Re_p <= 1": 0,
         "1 < Re_p < 100": 0,
@@ -213,14 +204,14 @@ def coverage(case, t, y, flags, ref_terms):
     for ti, yi, fl, terms in zip(t, y, flags, ref_terms):
         xc, yc, vcx, vcy, _, _ = riser_motion(case, ti)
         r = math.hypot(yi[0] - xc, yi[1] - yc)
-        uz = axial_profile(PROFILE_POWER_LAW, p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], r)[0]
+        uz = axial_profile(PROFILE_POWER_LAW, p["u"], p["radius"], p["n"], p["eps"], r)[0]
         re = rho * d / mu * np.linalg.norm([vcx - yi[3], vcy - yi[4], uz - yi[5]])
         seen["Re_p <= 1"] += re <= 1
         seen["1 < Re_p < 100"] += 1 < re < 100
         seen["Re_p >= 100"] += re >= 100
         seen["Re_p <= 40 (lift)"] += re <= 40
-        seen["inside the axis smoothing"] += r < p[P_EPS] * p[P_RADIUS]
-        delta = r - (p[P_RADIUS] - d / 2)
+        seen["inside the axis smoothing"] += r < p["eps"] * p["radius"]
+        delta = r - (p["radius"] - d / 2)
         if not (fl and delta > 0):
             continue
         n = normal(case, ti, yi)
@@ -230,10 +221,10 @@ def coverage(case, t, y, flags, ref_terms):
             seen["contact force clipped to zero"] += 1
             continue
         xi = yi[6:9] - (yi[6:9] @ n) * n
-        q = p[P_KT0] * math.sqrt(delta) * np.linalg.norm(xi) / (p[P_MU_C] * fn)
+        q = p["kt0"] * math.sqrt(delta) * np.linalg.norm(xi) / (p["mu_c"] * fn)
         ft = np.linalg.norm(f - fn * n)
-        seen["contact sliding"] += ft >= (1 - 1e-9) * p[P_MU_C] * fn
-        seen["contact sticking"] += ft < (1 - 1e-9) * p[P_MU_C] * fn
+        seen["contact sliding"] += ft >= (1 - 1e-9) * p["mu_c"] * fn
+        seen["contact sticking"] += ft < (1 - 1e-9) * p["mu_c"] * fn
         seen["contact in the Coulomb band"] += 1 - SLIP_BAND < q < 1
     return seen
 
@@ -304,7 +295,7 @@ def test_jax_peer_is_force_terms(sample):
     case, t, y, flags, refs = sample
     p, o, motion = pack(case)
     jax_rhs.check_options(o)
-    pj = np.concatenate([p, motion])  # the JAX vector: p, then the motion (jax_rhs.params)
+    pj = jax_rhs.vector(p, motion)
     waves = jax_rhs.motion_waves(pj)
     fn = jax.jit(
         jax.vmap(lambda ti, yi, pi, fi: jax_rhs.force_terms(ti, yi, pi, fi, waves), in_axes=(0, 0, None, 0))
@@ -332,7 +323,7 @@ def test_jax_peer_is_force_terms(sample):
         gaps,
         [overlap(ti, yi, p, o, motion) for ti, yi in zip(t, y)],
         rtol=0,
-        atol=2 * np.spacing(p[P_RADIUS]),
+        atol=2 * np.spacing(p["radius"]),
     )
 
 

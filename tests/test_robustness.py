@@ -61,11 +61,11 @@ def test_not_settled_is_a_status_not_an_average():
 
 def test_non_finite_state_stops_with_status():
     from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, integrate
-    from orelift.core.params import N_SAMPLE, N_STATE, P_MU_F, initial_state, pack
+    from orelift.core.params import N_SAMPLE, N_STATE, initial_state, pack
 
     case = load_case(None, {"run.periods": 2, "run.averaging_periods": 1})
     p, o, motion = pack(case)
-    p[P_MU_F] = math.nan  # no valid configuration gets here: the guard is for the kernel itself
+    p["mu_f"] = math.nan  # no valid configuration gets here: the guard is for the kernel itself
     samples = np.full((10, N_SAMPLE), np.nan)
     code, _, _ = integrate(
         initial_state(case),

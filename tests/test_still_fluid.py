@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from orelift import simulate
 from orelift.cli import app
 from orelift.config import load_case
-from orelift.core.params import P_K, P_KF1, P_KF2, pack
+from orelift.core.params import pack
 from orelift.physics.drag import DRAG_PAPER, drag_factor_walls
 
 STILL = {"riser.axial_velocity": 0.0, "riser.motion.amplitude": 0.0, "run.duration": 3.0}
@@ -31,7 +31,7 @@ def terminal_velocity(case) -> float:
     weight = (case.particle.density - rho) * math.pi / 6 * d**3 * 9.81
 
     def balance(w):
-        f = drag_factor_walls(DRAG_PAPER, rho * d * w / mu, p[P_K], p[P_KF1], p[P_KF2])
+        f = drag_factor_walls(DRAG_PAPER, rho * d * w / mu, p["k"], p["kf1"], p["kf2"])
         return 3 * math.pi * mu * d * f * w - weight
 
     return brentq(balance, 1e-6, 10.0, xtol=1e-14)

@@ -303,7 +303,7 @@ def terminal_velocity_in_the_pipe():
     """The isolated particle's terminal velocity with the drag's wall factor of d/D = 0.04."""
     from scipy.optimize import brentq
 
-    from orelift.core.params import P_K, P_KF1, P_KF2, pack
+    from orelift.core.params import pack
     from orelift.physics.drag import DRAG_PAPER, drag_factor_walls
 
     p, _, _ = pack(load_case(None, {"riser.diameter": 0.375}))
@@ -313,7 +313,7 @@ def terminal_velocity_in_the_pipe():
         * math.pi
         * 1e-3
         * D_P
-        * drag_factor_walls(DRAG_PAPER, 1e3 * D_P * w / 1e-3, p[P_K], p[P_KF1], p[P_KF2])
+        * drag_factor_walls(DRAG_PAPER, 1e3 * D_P * w / 1e-3, p["k"], p["kf1"], p["kf2"])
         * w
     )
     return brentq(lambda w: drag(w) - (RHO_P - 1000.0) * vol * 9.81, 1e-6, 10.0, xtol=1e-14)

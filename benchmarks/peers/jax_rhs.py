@@ -25,70 +25,36 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 from orelift.config import MAX_HARMONICS  # noqa: E402
-from orelift.core.params import (  # noqa: E402
-    DOMAIN_RISER,
-    N_OPTIONS,
-    N_PARAMS,
-    O_ADDED_MASS,
-    O_AM_PATH,
-    O_CLIPPED,
-    O_CONTACT,
-    O_DOMAIN,
-    O_DRAG,
-    O_DRAG_LAW,
-    O_GRAVITY,
-    O_HISTORY,
-    O_LIFT,
-    O_PRESSURE,
-    O_PROFILE,
-    O_ROTATION,
-    P_CN,
-    P_CT,
-    P_DP,
-    P_EPS,
-    P_G,
-    P_K,
-    P_KF1,
-    P_KF2,
-    P_KN,
-    P_KT0,
-    P_M_DAMP,
-    P_MU_C,
-    P_MU_F,
-    P_N,
-    P_RADIUS,
-    P_RHO_F,
-    P_RHO_P,
-    P_U,
-)
+from orelift.core.params import DOMAIN_RISER, PARAMS  # noqa: E402
 from orelift.physics.contact import SLIP_BAND  # noqa: E402
 from orelift.physics.drag import DRAG_PAPER  # noqa: E402
 from orelift.physics.flow import PROFILE_POWER_LAW, SINUSOID_FIELDS  # noqa: E402
 
 N_WAVES = 2 + MAX_HARMONICS  # sinusoid slots of the packed motion block
-P_MOTION = N_PARAMS  # the JAX parameter vector is p followed by the motion block (``params``)
+# the slots of the JAX parameter vector: the particle record's fields in order (``params``)
+SLOT = {name: i for i, name in enumerate(PARAMS.names)}
+P_MOTION = len(PARAMS.names)  # the JAX parameter vector is p followed by the motion block
 
 # the option codes this re-expression implements (the paper's model)
 PAPER_OPTIONS = {
-    O_DOMAIN: DOMAIN_RISER,
-    O_PROFILE: PROFILE_POWER_LAW,
-    O_DRAG: 1,
-    O_DRAG_LAW: DRAG_PAPER,
-    O_LIFT: 1,
-    O_ADDED_MASS: 1,
-    O_AM_PATH: 0,
-    O_PRESSURE: 1,
-    O_GRAVITY: 1,
-    O_CONTACT: 1,
-    O_CLIPPED: 1,
-    O_HISTORY: 0,
-    O_ROTATION: 0,
+    "domain": DOMAIN_RISER,
+    "profile": PROFILE_POWER_LAW,
+    "drag": 1,
+    "drag_law": DRAG_PAPER,
+    "lift": 1,
+    "added_mass": 1,
+    "am_path": 0,
+    "pressure": 1,
+    "gravity": 1,
+    "contact": 1,
+    "clipped": 1,
+    "history": 0,
+    "rotation": 0,
 }
 
 
-def check_options(o: np.ndarray) -> None:
+def check_options(o: np.void) -> None:
     """Raise NotImplementedError unless ``o`` is the option set implemented here."""
-    assert len(o) == N_OPTIONS
     wrong = {k: int(o[k]) for k, v in PAPER_OPTIONS.items() if int(o[k]) != v}
     if wrong:
         raise NotImplementedError(
@@ -200,23 +166,23 @@ def contact_force(delta, nx, ny, nz, ux, uy, uz, xx, xy, xz, kn, kt0, cn, ct, ma
 def overlap(t, y, p, n_waves=N_WAVES):
     """Overlap with the wall (> 0 in contact), ``core.geometry.wall_at``."""
     xc, yc, _, _, _, _ = axis(t, p, n_waves)
-    return jnp.hypot(y[0] - xc, y[1] - yc) - (p[P_RADIUS] - 0.5 * p[P_DP])
+    return jnp.hypot(y[0] - xc, y[1] - yc) - (p[SLOT["radius"]] - 0.5 * p[SLOT["dp"]])
 
 
 def force_terms(t, y, p, in_contact, n_waves=N_WAVES):
     """(terms (7, 3) in the order of ``orelift.core.params.TERMS``, dy/dt (9,)), as
     ``orelift.core.rhs.force_terms`` computes them for the paper's option set; ``n_waves`` (static)
     sinusoids of the axis motion are evaluated (``motion_waves``)."""
-    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
+    rho, mu, dp = p[SLOT["rho_f"]], p[SLOT["mu_f"]], p[SLOT["dp"]]
     vol = math.pi / 6.0 * dp * dp * dp
-    m_p = p[P_RHO_P] * vol
+    m_p = p[SLOT["rho_p"]] * vol
     zero = 0.0 * t
 
     xc, yc, vcx, vcy, acx, acy = axis(t, p, n_waves)
     dx = y[0] - xc
     dy = y[1] - yc
     r = jnp.hypot(dx, dy)
-    uz, g, lap = axial_profile(p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], r)
+    uz, g, lap = axial_profile(p[SLOT["u"]], p[SLOT["radius"]], p[SLOT["n"]], p[SLOT["eps"]], r)
     ux, uy = vcx, vcy
 
     wx = ux - y[3]
@@ -228,15 +194,15 @@ def force_terms(t, y, p, in_contact, n_waves=N_WAVES):
     re_p = slip * (rho * dp / mu)
     re_s = jnp.abs(g) * r * (rho * dp * dp / mu)
 
-    c = 3.0 * math.pi * mu * dp * drag_factor(re_p, p[P_K], p[P_KF1], p[P_KF2])
+    c = 3.0 * math.pi * mu * dp * drag_factor(re_p, p[SLOT["k"]], p[SLOT["kf1"]], p[SLOT["kf2"]])
     drag = (c * wx, c * wy, c * wz)
     c = 0.75 * vol * rho * saffman_mei(re_p, re_s)
     lift = (-c * wz * curly, c * wz * curlx, c * (wx * curly - wy * curlx))
     pressure = (rho * vol * acx, rho * vol * acy, -rho * vol * (mu / rho) * lap)
-    gravity = (zero, zero, -(p[P_RHO_P] - rho) * vol * p[P_G] + zero)
+    gravity = (zero, zero, -(p[SLOT["rho_p"]] - rho) * vol * p[SLOT["g"]] + zero)
 
     # wall contact: the normal points from the particle centre to the axis, the wall moves with it
-    delta = r - (p[P_RADIUS] - 0.5 * dp)
+    delta = r - (p[SLOT["radius"]] - 0.5 * dp)
     on_axis = r == 0.0
     inv_r = 1.0 / jnp.where(on_axis, 1.0, r)
     nx = jnp.where(on_axis, 1.0, -dx * inv_r)
@@ -253,12 +219,12 @@ def force_terms(t, y, p, in_contact, n_waves=N_WAVES):
         y[6],
         y[7],
         y[8],
-        p[P_KN],
-        p[P_KT0],
-        p[P_CN],
-        p[P_CT],
-        p[P_M_DAMP],
-        p[P_MU_C],
+        p[SLOT["kn"]],
+        p[SLOT["kt0"]],
+        p[SLOT["cn"]],
+        p[SLOT["ct"]],
+        p[SLOT["m_damp"]],
+        p[SLOT["mu_c"]],
     )
     fc = tuple(jnp.where(active, v, 0.0) for v in fc)
 
@@ -280,9 +246,14 @@ def force_terms(t, y, p, in_contact, n_waves=N_WAVES):
     return terms, dydt
 
 
+def vector(p: np.void, motion: np.ndarray) -> np.ndarray:
+    """The parameter vector read here: the particle record's fields in order, then the motion."""
+    return np.concatenate([np.array([p]).view(np.float64), motion])
+
+
 def params(prep) -> np.ndarray:
-    """The parameter vector read here: the packed ``p`` of a prepared case, then its motion."""
-    return np.concatenate([prep.p, prep.motion])
+    """The parameter vector of a prepared case (``vector``)."""
+    return vector(prep.p, prep.motion)
 
 
 def motion_waves(p: np.ndarray) -> int:

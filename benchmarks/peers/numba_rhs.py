@@ -1,10 +1,10 @@
 """orelift's right-hand side as a C callback (numbalsoda) and as a numba function (scikit-sundae).
 
 Everything the callback needs travels in one float64 buffer, ``data``, whose layout is given by
-the ``D_*`` offsets: the packed parameter vector ``p`` and motion of ``orelift.core.params.pack``, the option
-codes ``o`` (stored as floats: ``force_terms`` only compares and tests them, so it compiles and
-runs unchanged with a float ``o``), the contact flag, counters, and scratch space for the force
-terms and the (unused, history-off) history state. The callback calls orelift's compiled
+the ``D_*`` offsets: the bytes of the particle and options records ``p`` and ``o`` and the motion
+of ``orelift.core.params.pack`` (the callback reads the records in place, ``record_at``), the
+contact flag, counters, and scratch space for the force terms and the (unused, history-off)
+history state. The callback calls orelift's compiled
 ``force_terms`` itself, so a peer integrates exactly the equations of the compiled core.
 
 Views made with ``numba.carray`` on the C pointers carry no reference count, so a call costs the
@@ -16,25 +16,26 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 from numba import types
+from numba.extending import intrinsic
 
 from orelift.core.params import (
     DOMAIN_RISER,
-    N_OPTIONS,
-    N_PARAMS,
     N_SINUSOIDS,
     N_STATE,
     N_TERMS,
-    O_DOMAIN,
-    O_HISTORY,
+    OPTIONS,
+    OPTIONS_TYPE,
+    PARAMS,
+    PARAMS_TYPE,
 )
 from orelift.core.rhs import force_terms, overlap
 from orelift.physics.history import N_HS
 
 # layout of the data buffer
 D_P = 0
-D_M = D_P + N_PARAMS  # the motion array (sinusoids)
+D_M = D_P + PARAMS.itemsize // 8  # the motion array (sinusoids)
 D_O = D_M + N_SINUSOIDS
-D_FLAG = D_O + N_OPTIONS  # 1.0 while in contact (the contact force acts where the overlap is > 0)
+D_FLAG = D_O + OPTIONS.itemsize // 8  # 1.0 while in contact (the contact force acts where the overlap is > 0)
 D_NFEV = D_FLAG + 1  # right-hand-side evaluations, counted by the callback
 D_STEPS = D_NFEV + 1  # accepted steps seen by the event callback (numbalsoda's DOP853 driver)
 D_TMAX = D_STEPS + 1  # latest time the event callback has seen
@@ -50,6 +51,26 @@ RHS_SIG = types.void(
 
 _NO_HISTORY = np.zeros((0, 5))
 
+
+@intrinsic
+def record_at(typingctx, words, record_type):
+    """The record of numba type ``record_type`` whose bytes are the float64 ``words`` (a view:
+    it lives as long as the buffer)."""
+    record = record_type.instance_type
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        return builder.bitcast(data, context.get_value_type(record))
+
+    return record(words, record_type), codegen
+
+
+@nb.njit(inline="always")
+def _records(data):
+    """(p, o) read in place from the data buffer."""
+    return record_at(data[D_P:D_M], PARAMS_TYPE), record_at(data[D_O:D_FLAG], OPTIONS_TYPE)
+
+
 # The compiled functions below are not cached on disk: numba would not notice a change in the
 # orelift kernels they call, and would run a stale copy.
 
@@ -59,14 +80,14 @@ def make_data(
 ) -> np.ndarray:
     """The data buffer for packed parameters ``p``, options ``o`` and a sinusoidal ``motion``
     (history force off)."""
-    if o[O_HISTORY]:
+    if o["history"]:
         raise NotImplementedError("the peer right-hand side has no history force (forces.history = false)")
-    if o[O_DOMAIN] != DOMAIN_RISER:
+    if o["domain"] != DOMAIN_RISER:
         raise NotImplementedError("the peer benchmark is the riser domain")
     data = np.zeros(D_SIZE)
-    data[D_P:D_M] = p
+    data[D_P:D_M] = np.array([p]).view(np.float64)
     data[D_M:D_O] = motion
-    data[D_O : D_O + N_OPTIONS] = o
+    data[D_O:D_FLAG] = np.array([o]).view(np.float64)
     data[D_FLAG] = 1.0 if in_contact else 0.0
     data[D_EPS_END] = eps_end
     data[D_TMAX] = -np.inf
@@ -78,11 +99,12 @@ def rhs(t, y, dydt, data):
     """dy/dt = f(t, y) by ``orelift.core.rhs.force_terms``; counts the call in data[D_NFEV]."""
     terms = data[D_TERMS:D_HS].reshape((N_TERMS, 3))
     data[D_NFEV] += 1.0
+    p, o = _records(data)
     force_terms(
         t,
         y,
-        data[D_P:D_M],
-        data[D_O:D_FLAG],
+        p,
+        o,
         data[D_M:D_O],
         data[D_FLAG] != 0.0,
         terms,
@@ -95,11 +117,12 @@ def rhs(t, y, dydt, data):
 @nb.njit(error_model="numpy")
 def rhs_terms(t, y, data, terms, dydt):
     """Force terms (N_TERMS x 3, N) and dy/dt, as ``force_terms`` fills them (for tests)."""
+    p, o = _records(data)
     force_terms(
         t,
         y,
-        data[D_P:D_M],
-        data[D_O:D_FLAG],
+        p,
+        o,
         data[D_M:D_O],
         data[D_FLAG] != 0.0,
         terms,
@@ -120,7 +143,8 @@ def events(t, y, g, data):
     if t > data[D_TMAX]:
         data[D_TMAX] = t
         data[D_STEPS] += 1.0
-    d = overlap(t, y, data[D_P:D_M], data[D_O:D_FLAG], data[D_M:D_O])
+    p, o = _records(data)
+    d = overlap(t, y, p, o, data[D_M:D_O])
     g[0] = -(d + data[D_EPS_END]) if data[D_FLAG] != 0.0 else d
 
 

@@ -147,8 +147,8 @@ class Samples:
     states: np.ndarray
     riser: np.ndarray
     events: np.ndarray
-    p: np.ndarray
-    o: np.ndarray
+    p: np.void  # the particle record (orelift.core.params.PARAMS)
+    o: np.void  # the options record (orelift.core.params.OPTIONS)
     motion: np.ndarray
 
 

@@ -80,8 +80,8 @@ class Prepared:
     """A case packed for the kernel, with its output buffers."""
 
     case: Case
-    p: np.ndarray
-    o: np.ndarray
+    p: np.void  # the particle record (orelift.core.params.PARAMS)
+    o: np.void  # the options record (orelift.core.params.OPTIONS)
     motion: np.ndarray
     y0: np.ndarray
     t_out: np.ndarray

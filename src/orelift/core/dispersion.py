@@ -32,24 +32,6 @@ from orelift._jit import kernel
 from orelift.core.geometry import axis, fluid_at, wall_at
 from orelift.core.params import (
     DISPERSION_PIPE,
-    O_ADDED_MASS,
-    O_DISPERSION,
-    O_DRAG,
-    O_DRAG_LAW,
-    O_SEED,
-    P_DISP_STEP,
-    P_DP,
-    P_K,
-    P_KF1,
-    P_KF2,
-    P_MU_F,
-    P_RADIUS,
-    P_RHO_F,
-    P_RHO_P,
-    P_TURB_SIGMA,
-    P_TURB_T,
-    P_USTAR,
-    P_UT_X,
 )
 from orelift.core.random_stream import normal_pair
 from orelift.physics.drag import drag_factor_walls
@@ -74,7 +56,7 @@ def walk_start(walk, stream, o):
 @kernel(inline="always")
 def _draws(walk, o):
     """Six standard normals, the walk's next draw."""
-    seed, stream, k = o[O_SEED], int(walk[W_STREAM]), int(walk[W_COUNT])
+    seed, stream, k = o.seed, int(walk[W_STREAM]), int(walk[W_COUNT])
     a, b = normal_pair(seed, stream, 3 * k)
     c, d = normal_pair(seed, stream, 3 * k + 1)
     e, f = normal_pair(seed, stream, 3 * k + 2)
@@ -90,11 +72,11 @@ def local_turbulence(t, y, p, o, motion):
     xc, yc, vcx, vcy, acx, acy = axis(t, y[2], motion)
     ux, uy, uz, dx, dy, _, _, _, _ = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
     r = math.hypot(dx, dy)
-    if o[O_DISPERSION] == DISPERSION_PIPE:
-        s_lat, s_ax, ds_dr, t_l = pipe_turbulence(r, p[P_RADIUS], p[P_USTAR], p[P_MU_F] / p[P_RHO_F])
+    if o.dispersion == DISPERSION_PIPE:
+        s_lat, s_ax, ds_dr, t_l = pipe_turbulence(r, p.radius, p.ustar, p.mu_f / p.rho_f)
     else:
-        s_lat = s_ax = p[P_TURB_SIGMA]
-        ds_dr, t_l = 0.0, p[P_TURB_T]
+        s_lat = s_ax = p.turb_sigma
+        ds_dr, t_l = 0.0, p.turb_t
     return (
         dx,
         dy,
@@ -103,21 +85,21 @@ def local_turbulence(t, y, p, o, motion):
         s_ax,
         ds_dr,
         t_l,
-        ux + p[P_UT_X] - y[3],
-        uy + p[P_UT_X + 1] - y[4],
-        uz + p[P_UT_X + 2] - y[5],
+        ux + p.ut_x - y[3],
+        uy + p.ut_y - y[4],
+        uz + p.ut_z - y[5],
     )
 
 
 @kernel
 def response_time(p, o, slip):
     """The particle's velocity response time (m_p + m_added) / (3 pi mu d f(Re_p)) at the slip."""
-    if not o[O_DRAG]:
+    if not o.drag:
         return math.inf
-    dp, mu = p[P_DP], p[P_MU_F]
-    re_p = slip * p[P_RHO_F] * dp / mu
-    rho_eff = p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)
-    f = drag_factor_walls(o[O_DRAG_LAW], re_p, p[P_K], p[P_KF1], p[P_KF2])
+    dp, mu = p.dp, p.mu_f
+    re_p = slip * p.rho_f * dp / mu
+    rho_eff = p.rho_p + (0.5 * p.rho_f if o.added_mass else 0.0)
+    f = drag_factor_walls(o.drag_law, re_p, p.k, p.kf1, p.kf2)
     return rho_eff * dp * dp / (18.0 * mu * f)
 
 
@@ -136,13 +118,13 @@ def next_interval(t, y, p, o, motion, walk):
     tx, ty, tz = seen_time_scales(t_l, sigma, mx, my, mz)
     tau = min(response_time(p, o, math.sqrt(mx * mx + my * my + mz * mz)), t_l)
     t_seen = min(tx, ty, tz)
-    return p[P_DISP_STEP] * max(t_seen / 20.0, tau * (tau / (tau + t_seen)) ** 2)
+    return p.disp_step * max(t_seen / 20.0, tau * (tau / (tau + t_seen)) ** 2)
 
 
 @kernel
 def refresh(t, dt, y, p, o, motion, walk):
     """Draw the walk over [t, t + dt] from the particle's state (and the mean slip
-    ``next_interval`` left): the held fluctuation into p[P_UT_X:P_UT_X + 3], xi at t + dt into
+    ``next_interval`` left): the held fluctuation into p.ut_x, p.ut_y, p.ut_z, xi at t + dt into
     ``walk``."""
     mid = y[:6].copy()  # the turbulence at the interval's middle, where the particle will be
     for i in range(3):
@@ -167,9 +149,9 @@ def refresh(t, dt, y, p, o, motion, walk):
     xi[0], mx = ou_interval(xi[0], drift * ex, tx, dt, a, b)
     xi[1], my = ou_interval(xi[1], drift * ey, ty, dt, c, d)
     xi[2], mz = ou_interval(xi[2], 0.0, tz, dt, e, f)
-    p[P_UT_X] = s_lat * mx
-    p[P_UT_X + 1] = s_lat * my
-    p[P_UT_X + 2] = s_ax * mz
+    p.ut_x = s_lat * mx
+    p.ut_y = s_lat * my
+    p.ut_z = s_ax * mz
 
 
 @kernel

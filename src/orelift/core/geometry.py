@@ -8,13 +8,6 @@ from orelift._jit import kernel
 from orelift.core.params import (
     DOMAIN_PLANE_WALL,
     DOMAIN_UNBOUNDED,
-    O_DOMAIN,
-    O_PROFILE,
-    P_DP,
-    P_EPS,
-    P_N,
-    P_RADIUS,
-    P_U,
 )
 from orelift.physics.flow import axial_profile, axis_motion
 
@@ -40,14 +33,14 @@ def wall_at(y, xc, yc, vcx, vcy, p, o):
     axis at (xc, yc) moving at (vcx, vcy).
 
     Returns (delta, nx, ny, nz, wall_vx, wall_vy, wall_vz)."""
-    if o[O_DOMAIN] == DOMAIN_PLANE_WALL:  # wall z = 0, particle above it
-        return 0.5 * p[P_DP] - y[2], 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
-    if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
+    if o.domain == DOMAIN_PLANE_WALL:  # wall z = 0, particle above it
+        return 0.5 * p.dp - y[2], 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
+    if o.domain == DOMAIN_UNBOUNDED:
         return -math.inf, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0
     dx = y[0] - xc
     dy = y[1] - yc
     r = math.hypot(dx, dy)
-    delta = r - (p[P_RADIUS] - 0.5 * p[P_DP])
+    delta = r - (p.radius - 0.5 * p.dp)
     if r == 0.0:
         return delta, 1.0, 0.0, 0.0, vcx, vcy, 0.0
     inv_r = 1.0 / r
@@ -66,11 +59,11 @@ def fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o):
     """Undisturbed fluid at the particle centre: velocity (ux, uy, uz), the offset (dx, dy) from
     the axis, g = u_z'(r)/r (so grad u_z = g (dx, dy, 0)), the Laplacian of u_z, and the fluid
     acceleration Du/Dt = (ax, ay, 0) (docs/model.md §1). Quiescent in the plane-wall domain."""
-    if o[O_DOMAIN] == DOMAIN_PLANE_WALL:
+    if o.domain == DOMAIN_PLANE_WALL:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    if o[O_DOMAIN] == DOMAIN_UNBOUNDED:
-        return vcx, vcy, p[P_U], 0.0, 0.0, 0.0, 0.0, acx, acy
+    if o.domain == DOMAIN_UNBOUNDED:
+        return vcx, vcy, p.u, 0.0, 0.0, 0.0, 0.0, acx, acy
     dx = y[0] - xc
     dy = y[1] - yc
-    uz, g, lap = axial_profile(o[O_PROFILE], p[P_U], p[P_RADIUS], p[P_N], p[P_EPS], math.hypot(dx, dy))
+    uz, g, lap = axial_profile(o.profile, p.u, p.radius, p.n, p.eps, math.hypot(dx, dy))
     return vcx, vcy, uz, dx, dy, g, lap, acx, acy

@@ -22,40 +22,12 @@ from orelift.core.geometry import wall
 from orelift.core.params import (
     N_STATE,
     N_TERMS,
-    O_ADDED_MASS,
-    O_CLIPPED,
-    O_CONTACT,
-    O_DISPERSION,
-    O_FIXED_CONTACT_STEP,
-    O_HISTORY,
-    O_HOLD_FLUID,
-    O_IMPULSIVE,
-    O_MAX_STEPS,
-    O_WET,
-    P_ATOL,
-    P_CN,
-    P_CONTACT_MARGIN,
-    P_CONTACT_STEPS,
-    P_DP,
-    P_E_DRY,
-    P_E_EQ,
-    P_FREQ,
-    P_H_CONTACT_FIXED,
-    P_H_FREE,
-    P_MA_UNIT,
-    P_MAX_OVERLAP,
-    P_MU_F,
-    P_RE_PER_SLIP,
-    P_RHO_F,
-    P_RHO_P,
-    P_RTOL,
-    P_ST_CRIT,
-    P_UT_X,
     S_FLUCTUATION,
     S_HISTORY,
     S_SPIN,
     T_CONTACT,
     T_HISTORY,
+    own_params,
 )
 from orelift.core.rhs import force_terms, overlap, slip_and_rate
 from orelift.core.stepper import (
@@ -158,9 +130,9 @@ def sample(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, out):
     out[:N_STATE] = y[:N_STATE]
     out[N_STATE:] = 0.0
     out[S_SPIN : S_SPIN + y.shape[0] - N_STATE] = y[N_STATE:]
-    if o[O_DISPERSION]:
-        out[S_FLUCTUATION : S_FLUCTUATION + 3] = p[P_UT_X : P_UT_X + 3]
-    if o[O_HISTORY]:
+    if o.dispersion:
+        out[S_FLUCTUATION], out[S_FLUCTUATION + 1], out[S_FLUCTUATION + 2] = p.ut_x, p.ut_y, p.ut_z
+    if o.history:
         force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs)
         out[S_HISTORY : S_HISTORY + 3] = terms[T_HISTORY]
 
@@ -211,26 +183,26 @@ def _normal_tangential(t, y, p, o, motion):
 @kernel
 def hertz_step(p, o, speed):
     """Contact step t_c / N from the Hertz contact time at normal impact speed ``speed``."""
-    vol = math.pi * p[P_DP] ** 3 / 6.0
-    mass = (p[P_RHO_P] + (0.5 * p[P_RHO_F] if o[O_ADDED_MASS] else 0.0)) * vol
-    tc = hertz_contact_time(mass, 0.5 * p[P_DP], p[P_E_EQ], max(speed, 1e-9))
-    return tc, tc / p[P_CONTACT_STEPS]
+    vol = math.pi * p.dp**3 / 6.0
+    mass = (p.rho_p + (0.5 * p.rho_f if o.added_mass else 0.0)) * vol
+    tc = hertz_contact_time(mass, 0.5 * p.dp, p.e_eq, max(speed, 1e-9))
+    return tc, tc / o.contact_steps
 
 
 @kernel
 def open_record(ev, ts, ys, p, o, motion):
     """Start the contact record ``ev`` at time ts, state ys; with a wet model set the dashpot
-    constant p[P_CN] for this impact's restitution (``orelift.physics.restitution.wet_restitution``
+    constant p.cn for this impact's restitution (``orelift.physics.restitution.wet_restitution``
     at St = rho_p d v/(9 mu_f)). Returns the contact step t_c/N. Shared by both backends."""
     vn, vt = _normal_tangential(ts, ys, p, o, motion)
     tc, h_contact = hertz_step(p, o, vn)
     record_open(ev, ts, vn, vt, tc)
-    ev[E_RESTITUTION] = p[P_E_DRY]
-    if o[O_WET]:
-        st = p[P_RHO_P] * p[P_DP] * max(vn, 1e-12) / (9.0 * p[P_MU_F])
-        ev[E_RESTITUTION] = wet_restitution(o[O_WET], p[P_E_DRY], st, p[P_ST_CRIT])
-        p[P_CN] = damping_for(ev[E_RESTITUTION], o[O_CLIPPED] == 1)
-    ev[E_DASHPOT] = p[P_CN]
+    ev[E_RESTITUTION] = p.e_dry
+    if o.wet:
+        st = p.rho_p * p.dp * max(vn, 1e-12) / (9.0 * p.mu_f)
+        ev[E_RESTITUTION] = wet_restitution(o.wet, p.e_dry, st, p.st_crit)
+        p.cn = damping_for(ev[E_RESTITUTION], o.clipped == 1)
+    ev[E_DASHPOT] = p.cn
     ev[E_Y_START : E_Y_START + 6] = ys[:6]
     if ys.shape[0] > N_STATE:
         ev[E_W_START : E_W_START + 3] = ys[N_STATE : N_STATE + 3]
@@ -301,7 +273,9 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     The working arrays are allocated here and held through the run, so that ``advance`` works
     on views of them without reference counts (``orelift.core.borrowed``)."""
     n = y0.shape[0]  # N_STATE, or N_STATE_SPIN with rotation
-    p, hist = p.copy(), hist.copy()  # the wet model resets the dashpot, the history modes advance
+    # copies: the wet model resets the dashpot (own[0].cn), the history modes advance; the
+    # record is used as own[0], so that the array holding it lives through the run
+    own, hist = own_params(p), hist.copy()
     work, k, terms, hs, st = (
         np.zeros((N_WORK, n)),
         np.zeros((N_STAGES, n)),
@@ -313,22 +287,35 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
         counters[c] = 0
     walk = np.zeros(N_WALK)  # the random walk of the fluid seen, held over intervals
     t_next = t_end
-    if o[O_DISPERSION]:
+    if o.dispersion:
         walk_start(walk, 0, o)
-        t_next = walk_on(0.0, y0, p, o, motion, walk)
-    start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
-    if o[O_DISPERSION]:
+        t_next = walk_on(0.0, y0, own[0], o, motion, walk)
+    start(y0, own[0], o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    if o.dispersion:
         st[ST_SOFT] = interval_slack(0.0, t_next, t_end)
     while True:  # one call of advance without the walk
         advance(
-            min(t_next, t_end), p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st
+            min(t_next, t_end),
+            own[0],
+            o,
+            motion,
+            t_out,
+            samples,
+            events,
+            counters,
+            hist,
+            work,
+            k,
+            terms,
+            hs,
+            st,
         )
         t = st[ST_T]
         if t >= t_end or st[ST_CODE] != status.OK:
             break
-        t_next = walk_on(t, work[W_STATE], p, o, motion, walk)
+        t_next = walk_on(t, work[W_STATE], own[0], o, motion, walk)
         st[ST_SOFT] = interval_slack(t, t_next, t_end)
-        first_stage(t, p, o, motion, hist, work, k, terms, hs, st)
+        first_stage(t, own[0], o, motion, hist, work, k, terms, hs, st)
         counters[C_RHS] += 1
     code = int(st[ST_CODE])
     failed_in_trial = code == status.NON_FINITE or code == status.WALL_PENETRATION
@@ -345,16 +332,16 @@ def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, ter
     t = 0.0
     in_phase = touching = False  # fine stepping near / in contact; overlap > 0 (an open record)
     n_ev = 0
-    h_contact = p[P_H_FREE]
+    h_contact = o.h_free
     d_cur = overlap(t, y, p, o, motion)
-    if o[O_CONTACT] == 1 and d_cur + p[P_CONTACT_MARGIN] >= 0.0:  # released on (or in) the wall
+    if o.contact == 1 and d_cur + o.contact_margin * p.dp >= 0.0:  # released on (or in) the wall
         in_phase = True
         if d_cur >= 0.0 and events.shape[0] > 0:
             h_contact = open_record(events[0], t, y, p, o, motion)
             touching = True
             n_ev = 1
     w0, _ = slip_and_rate(t, y, k[0], p, o, motion)
-    if o[O_IMPULSIVE]:
+    if o.impulsive:
         hs[HS_W0 : HS_W0 + 3] = w0  # impulsive initial-slip term (docs/model.md §2.2)
     hs[HS_W : HS_W + 3] = w0
     force_terms(t, y, p, o, motion, in_phase, terms, k[0], hist, hs)
@@ -370,7 +357,7 @@ def start(y0, p, o, motion, t_out, samples, events, counters, hist, work, k, ter
     store(
         st,
         t,
-        min(p[P_H_FREE], 1e-3 * (1.0 / p[P_FREQ])),
+        min(o.h_free, 1e-3 * (1.0 / p.freq)),
         h_contact,
         in_phase,
         touching,
@@ -393,17 +380,17 @@ def first_stage(t, p, o, motion, hist, work, k, terms, hs, st):
 
 
 @kernel(inline="always")
-def _step_length(h, t, t_stop, soft, p, step_fixed, in_phase, impact, touching, h_contact):
+def _step_length(h, t, t_stop, soft, o, step_fixed, in_phase, impact, touching, h_contact):
     """The trial step from t: the paper's fixed contact step, t_c/N in an impact or while
     approaching the wall, else the error-controlled h (at most the free-flight limit); cut to
     end at t_stop, or with ``soft`` (ST_SOFT) a little early or a whole step late rather than on
     a sliver. Returns (h, the step before the cut, whether to stop at t instead)."""
     if step_fixed:
-        h = p[P_H_CONTACT_FIXED]
+        h = o.h_contact_fixed
     elif in_phase and (impact or not touching):
         h = min(h, h_contact)
     else:
-        h = min(h, p[P_H_FREE])
+        h = min(h, o.h_free)
     h_uncut = h
     early = t_stop - t
     if h > early:
@@ -423,9 +410,9 @@ def _wall_crossings(t, h, y, ynew, k, d_cur, d_new, p, o, motion, in_phase, touc
     (``end_at``), -1 where it does not. In the paper's mode (margin eps d) the phase starts and
     ends at the margin, the record at the wall itself. Returns (theta_cut, enter, leave,
     start_at, end_at)."""
-    margin = p[P_CONTACT_MARGIN]  # 0 in adaptive mode: the phase starts at the contact itself
+    margin = o.contact_margin * p.dp  # 0 in adaptive mode: the phase starts at the contact itself
     theta_cut, enter, leave, start_at, end_at = 1.0, False, False, -1.0, -1.0
-    if o[O_CONTACT] == 1 and not in_phase:
+    if o.contact == 1 and not in_phase:
         interior = may_touch(
             d_cur + margin,
             d_new + margin,
@@ -471,7 +458,7 @@ def _sample_step(
         dense(y, k, h, (t_out[i_out] - t) / h, buf)
         sample(t_out[i_out], buf, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
         i_out += 1
-    return i_out, o[O_HISTORY] == 1 and i_out > i0
+    return i_out, o.history == 1 and i_out > i0
 
 
 @kernel(inline="always")
@@ -502,8 +489,8 @@ def _next_stage(
     Returns the next h."""
     if changed:
         y[6:9] = 0.0  # tangential displacement is reset at contact start and end
-        if in_phase and p[P_CONTACT_MARGIN] > 0.0:
-            h = p[P_H_CONTACT_FIXED]
+        if in_phase and o.contact_margin > 0.0:
+            h = o.h_contact_fixed
         elif in_phase:
             h = h_contact
         force_terms(t, y, p, o, motion, in_phase, terms, k[0], hist, hs)
@@ -515,9 +502,9 @@ def _next_stage(
         load[0:3] = load[3:6]
         if not step_fixed:
             h = grown_step(h, err, rejected)
-    if o[O_HISTORY]:
+    if o.history:
         w_new, g_new = slip_and_rate(t, y, k[0], p, o, motion)
-        commit(hist, hs, t, w_new, g_new, p[P_RE_PER_SLIP], p[P_MA_UNIT])
+        commit(hist, hs, t, w_new, g_new, p.re_per_slip, p.ma_unit)
     return h
 
 
@@ -528,15 +515,15 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     failure (``st[ST_CODE]``). ``p`` and ``hist`` are the stepper's own copies (the wet contact
     model resets the dashpot constant at each impact, the history modes advance with every
     accepted step)."""
-    p, o, motion, t_out = borrowed(p), borrowed(o), borrowed(motion), borrowed(t_out)
+    motion, t_out = borrowed(motion), borrowed(t_out)  # the records p, o are not counted
     samples, events, counters, hist = borrowed(samples), borrowed(events), borrowed(counters), borrowed(hist)
     k, terms, hs, work = borrowed(k), borrowed(terms), borrowed(hs), borrowed(work)
     y, ynew, ystage, buf, buf2, load = (
         work[W_STATE], work[W_TRIAL], work[W_STAGE], work[W_DENSE], work[W_SCRATCH], work[W_LOAD]
     )  # fmt: skip
     cs = np.empty(N_CS)  # the crossing search's state (``orelift.core.stepper``)
-    fixed = o[O_FIXED_CONTACT_STEP] == 1
-    hold = o[O_HOLD_FLUID] == 1  # fluid forces held through the stages of a contact step
+    fixed = o.fixed_contact_step == 1
+    hold = o.hold_fluid == 1  # fluid forces held through the stages of a contact step
 
     t, h, h_contact, soft = st[ST_T], st[ST_H], st[ST_H_CONTACT], st[ST_SOFT]
     in_phase, touching = st[ST_IN_PHASE] != 0.0, st[ST_TOUCHING] != 0.0
@@ -546,13 +533,13 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = controller_start(h)
 
     while t < t_stop and code == status.OK:
-        if counters[C_STEPS] >= o[O_MAX_STEPS]:
+        if counters[C_STEPS] >= o.max_steps:
             code = status.MAX_STEPS
             break
         step_fixed = fixed and in_phase
         impact = touching and in_impact(events[n_ev - 1], t)
         h, h_uncut, stop = _step_length(
-            h, t, t_stop, soft, p, step_fixed, in_phase, impact, touching, h_contact
+            h, t, t_stop, soft, o, step_fixed, in_phase, impact, touching, h_contact
         )
         if stop:
             break
@@ -562,7 +549,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         _dopri_step(t, y, h, k, p, o, motion, in_phase, terms, ystage, ynew, hist, hs, load, hold)
         fluid_at_t = False  # stage 6 left them at t + h
         counters[C_RHS] += 6
-        err = error_norm(ystage, y, ynew, 0, y.shape[0], p[P_RTOL], p[P_ATOL], touching and not impact)
+        err = error_norm(ystage, y, ynew, 0, y.shape[0], o.rtol, o.atol, touching and not impact)
         err, nan_trials, failed = screened_error(err, ynew, nan_trials, 0 if step_fixed else NAN_RETRIES)
         if failed:
             code = status.NON_FINITE
@@ -600,7 +587,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
             d_new = overlap(t_new, ynew, p, o, motion)
         if touching and in_phase:
             record_step(events[n_ev - 1], theta_cut * h, d_new, load[6:9], impact or step_fixed)
-            if d_new > p[P_MAX_OVERLAP]:
+            if d_new > o.max_overlap * p.dp:
                 code = status.WALL_PENETRATION
                 t = t_new
                 y[:] = ynew

@@ -1,14 +1,17 @@
-"""Packing a ``orelift.config.Case`` into the flat arrays the compiled core reads.
+"""Packing a ``orelift.config.Case`` into the records the compiled core reads.
 
-The kernel takes one float64 vector ``p`` (indices ``P_*``) and one int64 vector ``o`` of option
-codes (indices ``O_*``), so that a batch of cases is a 2-D array and nothing in the loop touches
-Python objects.
+The kernel takes a particle record ``p`` (``PARAMS``: fluid, riser, particle and contact
+constants) and an options record ``o`` (``OPTIONS``: force switches, laws and the solver's
+settings), read by name (``p.dp``, ``o.rtol``); a batch of cases is an array of each, and
+nothing in the loop touches Python objects.
 """
 
 import math
 
+import numba
 import numpy as np
 
+from orelift._jit import kernel
 from orelift.config import MAX_HARMONICS, Case
 from orelift.physics import contact as hertz
 from orelift.physics.drag import (
@@ -38,90 +41,103 @@ from orelift.physics.turbulence import friction_velocity
 
 GRAVITY = 9.81
 
-# float parameters
-(
-    P_RHO_F,
-    P_MU_F,
-    P_RADIUS,
-    P_U,
-    P_N,
-    P_EPS,
-    P_FREQ,
-    P_DP,
-    P_RHO_P,
-    P_KN,
-    P_KT0,
-    P_CN,
-    P_CT,
-    P_M_DAMP,
-    P_MU_C,
-    P_G,
-    P_E_EQ,
-    P_RTOL,
-    P_ATOL,
-    P_H_FREE,
-    P_CONTACT_STEPS,
-    P_H_CONTACT_FIXED,
-    P_CONTACT_MARGIN,
-    P_MAX_OVERLAP,
-    P_K,
-    P_KF1,
-    P_KF2,
-    P_E_DRY,
-    P_T_FLOOR,
-    P_ST_CRIT,
-    P_RE_PER_SLIP,
-    P_MA_UNIT,
-    P_MU_R,
-    P_VOIDAGE,
-    P_CHI,
-    P_RHO_BUOY,
-    P_USTAR,
-    P_TURB_SIGMA,
-    P_TURB_T,
-    P_DISP_STEP,
-    P_UT_X,
-    P_UT_Y,
-    P_UT_Z,
-) = range(43)
-N_PARAMS = 43
-# P_VOIDAGE: the fluid's volume fraction around the particle (1 alone; the swarm sets it);
-# P_CHI: the fixed voidage exponent of the Richardson-Zaki drag; P_RHO_BUOY: the density whose
-# hydrostatic gradient buoys the particle (rho_f, or the mixture's in a swarm); P_USTAR: the
-# pipe's friction velocity; P_TURB_SIGMA, P_TURB_T: the homogeneous turbulence's r.m.s. and T_L;
-# P_DISP_STEP: forces.dispersion_step; P_UT_*: the fluid velocity fluctuation the particle sees,
-# held over the walk's interval (``orelift.core.dispersion``)
+# The particle's record ``p``: what one particle, its fluid, riser and contact are (a swarm holds
+# one per particle, a batch one per case). Every field is float64, so a record is also a flat
+# vector in this order (the JAX peer reads it so).
+PARAMS = np.dtype(
+    [
+        (name, np.float64)
+        for name in (
+            "rho_f",  # fluid density
+            "mu_f",  # fluid viscosity
+            "radius",  # the riser's inner radius R
+            "u",  # the axial velocity U of the profile
+            "n",  # the profile's power-law exponent
+            "eps",  # the axis smoothing, a fraction of R
+            "freq",  # the riser motion's frequency
+            "dp",  # particle diameter
+            "rho_p",  # particle density
+            "kn",  # Hertz normal stiffness (17)
+            "kt0",  # Mindlin tangential stiffness per sqrt(overlap) (18)
+            "cn",  # normal dashpot coefficient (19); the wet model sets it per impact
+            "ct",  # tangential dashpot coefficient
+            "m_damp",  # the mass the dashpot is scaled by
+            "mu_c",  # Coulomb sliding friction
+            "g",  # gravity (0 without it)
+            "e_eq",  # equivalent Young's modulus (22)
+            "k",  # Haberman-Sayre drag wall factor K (eq. 5)
+            "kf1",  # wall factor f1 (eq. 5)
+            "kf2",  # wall factor f2 (eq. 5)
+            "e_dry",  # dry restitution coefficient
+            "t_floor",  # the impulsive slip term's nearest approach to t = 0
+            "st_crit",  # the lubrication model's critical Stokes number
+            "re_per_slip",  # Re per unit slip, d/nu (Mei-Adrian kernel)
+            "ma_unit",  # (nu/d^2)^(3/4), 0 for the Basset kernel
+            "mu_r",  # rolling friction
+            "voidage",  # the fluid's volume fraction around the particle (1 alone; the swarm sets it)
+            "chi",  # the fixed voidage exponent of the Richardson-Zaki drag
+            "rho_buoy",  # the density whose hydrostatic gradient buoys the particle
+            "ustar",  # the pipe's friction velocity
+            "turb_sigma",  # the homogeneous turbulence's r.m.s. velocity
+            "turb_t",  # the homogeneous turbulence's Lagrangian time scale T_L
+            "disp_step",  # forces.dispersion_step
+            "ut_x",  # the fluid velocity fluctuation the particle sees, held over the walk's
+            "ut_y",  # interval (``orelift.core.dispersion``)
+            "ut_z",
+        )
+    ]
+)
+PARAMS_TYPE = numba.from_dtype(PARAMS)
 # the axis motion travels beside p as its own array (``motion_array``), of a rank per kind
 N_SINUSOIDS = 1 + (2 + MAX_HARMONICS) * SINUSOID_FIELDS
 
-# integer options
-(
-    O_DRAG_LAW,
-    O_PROFILE,
-    O_DRAG,
-    O_LIFT,
-    O_ADDED_MASS,
-    O_AM_PATH,
-    O_PRESSURE,
-    O_GRAVITY,
-    O_CONTACT,
-    O_CLIPPED,
-    O_FIXED_CONTACT_STEP,
-    O_MAX_STEPS,
-    O_DOMAIN,
-    O_WET,
-    O_HISTORY,
-    O_CH_LAW,
-    O_IMPULSIVE,
-    O_ROTATION,
-    O_SPIN_LIFT,
-    O_SPIN_LIFT_LAW,
-    O_HOLD_FLUID,
-    O_VOIDAGE,
-    O_DISPERSION,
-    O_SEED,
-) = range(24)
-N_OPTIONS = 24
+# The options record ``o``: the force switches, laws and the solver's settings, the same for
+# every particle of a swarm (held once), one per case in a batch. Lengths the solver scales by
+# the particle's diameter (the contact margin, the largest overlap) are stored as fractions of it.
+OPTIONS = np.dtype(
+    [
+        (name, np.int64)
+        for name in (
+            "drag_law",
+            "profile",
+            "drag",
+            "lift",
+            "added_mass",
+            "am_path",
+            "pressure",
+            "gravity",
+            "contact",
+            "clipped",
+            "fixed_contact_step",
+            "max_steps",
+            "domain",
+            "wet",
+            "history",
+            "ch_law",
+            "impulsive",
+            "rotation",
+            "spin_lift",
+            "spin_lift_law",
+            "hold_fluid",
+            "voidage_law",
+            "dispersion",
+            "seed",
+        )
+    ]
+    + [
+        (name, np.float64)
+        for name in (
+            "rtol",
+            "atol",
+            "h_free",  # the largest step in free flight
+            "contact_steps",  # steps per contact duration
+            "h_contact_fixed",  # the paper mode's fixed contact step
+            "contact_margin",  # the paper mode's margin before the wall, per diameter (0 adaptive)
+            "max_overlap",  # the largest overlap, per diameter
+        )
+    ]
+)
+OPTIONS_TYPE = numba.from_dtype(OPTIONS)
 
 DOMAIN_RISER = 0
 DOMAIN_PLANE_WALL = 1
@@ -227,41 +243,35 @@ def history_table(case: Case) -> np.ndarray:
     return exponential_modes(1e-11 * case.duration, 10.0 * case.duration)
 
 
-def pack(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(p, o, motion) for the compiled kernel."""
+def pack(case: Case) -> tuple[np.void, np.void, np.ndarray]:
+    """(p, o, motion) for the compiled kernel: the ``PARAMS`` and ``OPTIONS`` records and the
+    axis motion's array."""
     c = contact_constants(case)
     fl, rs, pt, sv = case.fluid, case.riser, case.particle, case.solver
     paper = sv.mode == "paper"
-    p = np.zeros(N_PARAMS)
-    p[P_RHO_F] = fl.density
-    p[P_MU_F] = fl.viscosity
-    p[P_RADIUS] = rs.diameter / 2.0
-    p[P_U] = rs.axial_velocity
-    p[P_N] = rs.profile_exponent
-    p[P_EPS] = rs.axis_smoothing
-    p[P_FREQ] = case.frequency
-    p[P_DP] = pt.diameter
-    p[P_RHO_P] = pt.density
-    p[P_KN] = c["kn"]
-    p[P_KT0] = c["kt0"]
-    p[P_CN] = c["cn"]
-    p[P_CT] = c["ct"]
-    p[P_M_DAMP] = c["damping_mass"]
-    p[P_MU_C] = case.contact.friction
-    p[P_MU_R] = case.contact.rolling_friction
-    p[P_G] = GRAVITY if case.forces.gravity else 0.0
-    p[P_E_EQ] = c["e_eq"]
-    p[P_RTOL] = sv.rtol
-    p[P_ATOL] = sv.atol
-    p[P_H_FREE] = sv.paper_max_step if paper else sv.max_step
-    p[P_CONTACT_STEPS] = sv.contact_steps
-    p[P_H_CONTACT_FIXED] = sv.paper_contact_step
-    p[P_CONTACT_MARGIN] = sv.paper_contact_margin * pt.diameter if paper else 0.0
-    p[P_MAX_OVERLAP] = sv.max_overlap * pt.diameter
+    p = np.zeros(1, dtype=PARAMS)[0]
+    p["rho_f"] = fl.density
+    p["mu_f"] = fl.viscosity
+    p["radius"] = rs.diameter / 2.0
+    p["u"] = rs.axial_velocity
+    p["n"] = rs.profile_exponent
+    p["eps"] = rs.axis_smoothing
+    p["freq"] = case.frequency
+    p["dp"] = pt.diameter
+    p["rho_p"] = pt.density
+    p["kn"] = c["kn"]
+    p["kt0"] = c["kt0"]
+    p["cn"] = c["cn"]
+    p["ct"] = c["ct"]
+    p["m_damp"] = c["damping_mass"]
+    p["mu_c"] = case.contact.friction
+    p["mu_r"] = case.contact.rolling_friction
+    p["g"] = GRAVITY if case.forces.gravity else 0.0
+    p["e_eq"] = c["e_eq"]
     lam = case.lam if case.domain == "riser" else 0.0  # no drag wall factor outside the riser
-    p[P_K], p[P_KF1], p[P_KF2] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
-    p[P_E_DRY] = case.contact.restitution
-    p[P_ST_CRIT] = lubrication_critical_stokes(
+    p["k"], p["kf1"], p["kf2"] = haberman_sayre(lam), wall_factor_f1(lam), wall_factor_f2(lam)
+    p["e_dry"] = case.contact.restitution
+    p["st_crit"] = lubrication_critical_stokes(
         case.contact.restitution,
         case.contact.roughness,
         pt.diameter,
@@ -270,46 +280,53 @@ def pack(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
     # Mei-Adrian kernel: Re per unit slip d/nu, and (nu/d^2)^(3/4), which is 0 for the Basset kernel
     nu = fl.viscosity / fl.density
-    p[P_RE_PER_SLIP] = pt.diameter / nu
-    p[P_MA_UNIT] = (nu / pt.diameter**2) ** 0.75 if case.forces.history_kernel == "mei_adrian" else 0.0
+    p["re_per_slip"] = pt.diameter / nu
+    p["ma_unit"] = (nu / pt.diameter**2) ** 0.75 if case.forces.history_kernel == "mei_adrian" else 0.0
     # the impulsive initial-slip term w(0)/sqrt(t) is evaluated no closer to t = 0 than 1e-12 t_p,
     # which changes the velocity by about (c/sqrt(pi)) 1e-6 of the initial slip
-    p[P_T_FLOOR] = 1e-12 * pt.density * pt.diameter**2 / (18.0 * fl.viscosity)
-    p[P_VOIDAGE] = 1.0
-    p[P_RHO_BUOY] = fl.density
+    p["t_floor"] = 1e-12 * pt.density * pt.diameter**2 / (18.0 * fl.viscosity)
+    p["voidage"] = 1.0
+    p["rho_buoy"] = fl.density
     fc = case.forces
     if fc.turbulent_dispersion == "pipe":
-        p[P_USTAR] = friction_velocity(bulk_velocity(case), rs.diameter, nu, rs.roughness)
-    p[P_TURB_SIGMA] = fc.turbulence_intensity
-    p[P_TURB_T] = fc.turbulence_time_scale
-    p[P_DISP_STEP] = fc.dispersion_step
+        p["ustar"] = friction_velocity(bulk_velocity(case), rs.diameter, nu, rs.roughness)
+    p["turb_sigma"] = fc.turbulence_intensity
+    p["turb_t"] = fc.turbulence_time_scale
+    p["disp_step"] = fc.dispersion_step
 
-    o = np.zeros(N_OPTIONS, dtype=np.int64)
-    o[O_DRAG_LAW] = _DRAG_CODES[case.forces.drag_law]
-    o[O_PROFILE] = _PROFILE_CODES[rs.profile]
-    o[O_DRAG] = case.forces.drag
-    o[O_LIFT] = case.forces.lift
-    o[O_ADDED_MASS] = case.forces.added_mass
-    o[O_AM_PATH] = case.forces.added_mass_derivative == "path"
-    o[O_PRESSURE] = case.forces.pressure_gradient
-    o[O_GRAVITY] = case.forces.gravity
-    o[O_CONTACT] = case.contact.enabled
-    o[O_CLIPPED] = case.contact.normal_force == "clipped"
-    o[O_FIXED_CONTACT_STEP] = paper
-    o[O_MAX_STEPS] = sv.max_steps
-    o[O_DOMAIN] = {"riser": DOMAIN_RISER, "plane_wall": DOMAIN_PLANE_WALL, "unbounded": DOMAIN_UNBOUNDED}[
+    o = np.zeros(1, dtype=OPTIONS)[0]
+    o["drag_law"] = _DRAG_CODES[case.forces.drag_law]
+    o["profile"] = _PROFILE_CODES[rs.profile]
+    o["drag"] = case.forces.drag
+    o["lift"] = case.forces.lift
+    o["added_mass"] = case.forces.added_mass
+    o["am_path"] = case.forces.added_mass_derivative == "path"
+    o["pressure"] = case.forces.pressure_gradient
+    o["gravity"] = case.forces.gravity
+    o["contact"] = case.contact.enabled
+    o["clipped"] = case.contact.normal_force == "clipped"
+    o["fixed_contact_step"] = paper
+    o["max_steps"] = sv.max_steps
+    o["domain"] = {"riser": DOMAIN_RISER, "plane_wall": DOMAIN_PLANE_WALL, "unbounded": DOMAIN_UNBOUNDED}[
         case.domain
     ]
-    o[O_WET] = _WET_CODES[case.contact.restitution_model]
-    o[O_HISTORY] = case.forces.history
-    o[O_IMPULSIVE] = case.release.slip_history == "impulsive"
-    o[O_CH_LAW] = CH_MICHAELIDES_ROIG if case.forces.history_coefficient == "michaelides_roig" else CH_BASSET
-    o[O_ROTATION] = case.forces.rotation
-    o[O_SPIN_LIFT] = case.forces.rotation and case.forces.spin_lift
-    o[O_SPIN_LIFT_LAW] = SPIN_LIFT_LAWS[case.forces.spin_lift_law]
-    o[O_HOLD_FLUID] = sv.contact_fluid_forces == "held"
-    o[O_DISPERSION] = _DISPERSION_CODES[fc.turbulent_dispersion]
-    o[O_SEED] = fc.dispersion_seed
+    o["wet"] = _WET_CODES[case.contact.restitution_model]
+    o["history"] = case.forces.history
+    o["impulsive"] = case.release.slip_history == "impulsive"
+    o["ch_law"] = CH_MICHAELIDES_ROIG if case.forces.history_coefficient == "michaelides_roig" else CH_BASSET
+    o["rotation"] = case.forces.rotation
+    o["spin_lift"] = case.forces.rotation and case.forces.spin_lift
+    o["spin_lift_law"] = SPIN_LIFT_LAWS[case.forces.spin_lift_law]
+    o["hold_fluid"] = sv.contact_fluid_forces == "held"
+    o["dispersion"] = _DISPERSION_CODES[fc.turbulent_dispersion]
+    o["seed"] = fc.dispersion_seed
+    o["rtol"] = sv.rtol
+    o["atol"] = sv.atol
+    o["h_free"] = sv.paper_max_step if paper else sv.max_step
+    o["contact_steps"] = sv.contact_steps
+    o["h_contact_fixed"] = sv.paper_contact_step
+    o["contact_margin"] = sv.paper_contact_margin if paper else 0.0
+    o["max_overlap"] = sv.max_overlap
     return p, o, motion_array(case.riser.motion)
 
 
@@ -375,3 +392,20 @@ def initial_state(case: Case) -> np.ndarray:
     y0[4] = vcy + case.release.vy
     y0[5] = uz + case.release.vz
     return y0
+
+
+@kernel
+def own_params(p):
+    """A one-row array holding a copy of the particle record ``p``: the caller keeps the array
+    (the record ``own[0]`` is a view into it) and may change the copy's fields."""
+    own = np.empty(1, dtype=PARAMS_TYPE)
+    own[0] = p
+    return own
+
+
+@kernel
+def own_options(o):
+    """A one-row array holding a copy of the options record ``o`` (as ``own_params``)."""
+    own = np.empty(1, dtype=OPTIONS_TYPE)
+    own[0] = o
+    return own

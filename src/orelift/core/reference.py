@@ -14,15 +14,6 @@ from orelift.core import status
 from orelift.core.params import (
     N_STATE,
     N_TERMS,
-    O_CONTACT,
-    O_FIXED_CONTACT_STEP,
-    O_HISTORY,
-    P_ATOL,
-    P_CONTACT_MARGIN,
-    P_H_CONTACT_FIXED,
-    P_H_FREE,
-    P_MAX_OVERLAP,
-    P_RTOL,
     S_SPIN,
 )
 from orelift.core.rhs import force_terms, overlap
@@ -32,13 +23,13 @@ from orelift.physics.history import N_HS
 def integrate_reference(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y_final):
     """Same contract as the compiled ``integrate``: returns (status code, n_events, final time).
     The history force is not available here (its reference is the exact solutions)."""
-    if o[O_HISTORY]:
+    if o["history"]:
         raise NotImplementedError("the scipy backend has no history force; use the compiled backend")
     terms = np.zeros((N_TERMS, 3))
     no_hist, hs = np.zeros((0, 5)), np.zeros(N_HS)
     p = p.copy()  # the wet contact model sets the dashpot constant at each impact
-    margin = p[P_CONTACT_MARGIN]
-    fixed = bool(o[O_FIXED_CONTACT_STEP])
+    margin = o["contact_margin"] * p["dp"]
+    fixed = bool(o["fixed_contact_step"])
 
     def rhs(in_contact):
         def f(t, y):
@@ -60,7 +51,7 @@ def integrate_reference(y0, t_end, p, o, motion, t_out, samples, events, counter
     in_phase = False
     n_ev, i_out = 0, 0
     counters[:] = 0
-    h_contact = p[P_H_FREE]
+    h_contact = o["h_free"]
 
     def start_record(ts, ys):
         nonlocal n_ev, h_contact
@@ -71,28 +62,28 @@ def integrate_reference(y0, t_end, p, o, motion, t_out, samples, events, counter
     def end_record(te, ye):
         ig.close_record(events[n_ev - 1], te, ye, p, o, motion)
 
-    if o[O_CONTACT] and overlap(t, y, p, o, motion) + margin >= 0.0:  # released on (or in) the wall
+    if o["contact"] and overlap(t, y, p, o, motion) + margin >= 0.0:  # released on (or in) the wall
         in_phase = True
         if overlap(t, y, p, o, motion) >= 0.0:
             start_record(t, y)
 
     while t < t_end:
         if not in_phase:
-            evs = [gap(margin, 1.0)] if o[O_CONTACT] else []
-            max_step = p[P_H_FREE]
+            evs = [gap(margin, 1.0)] if o["contact"] else []
+            max_step = o["h_free"]
         else:
             # paper mode: watch the start/end of the actual contact and leave at overlap = -margin
             evs = [gap(0.0, -1.0)] if margin == 0.0 else [gap(0.0, 1.0), gap(0.0, -1.0), gap(margin, -1.0)]
             if margin > 0.0:
                 evs[0].terminal = evs[1].terminal = False
-            max_step = p[P_H_CONTACT_FIXED] if fixed else h_contact
+            max_step = o["h_contact_fixed"] if fixed else h_contact
         sol = solve_ivp(
             rhs(in_phase),
             (t, t_end),
             y,
             method="RK45",
-            rtol=p[P_RTOL],
-            atol=p[P_ATOL],
+            rtol=o["rtol"],
+            atol=o["atol"],
             max_step=max_step,
             first_step=min(max_step, t_end - t),
             events=evs,
@@ -128,7 +119,7 @@ def integrate_reference(y0, t_end, p, o, motion, t_out, samples, events, counter
             ev[ig.E_STEPS] += np.count_nonzero(inside)
             ev[ig.E_MAX_OVERLAP] = max(ev[ig.E_MAX_OVERLAP], d.max(initial=0.0))
             ev[ig.E_H_MAX] = max(ev[ig.E_H_MAX], np.diff(sol.t).max(initial=0.0))
-            if d.max(initial=0.0) > p[P_MAX_OVERLAP]:
+            if d.max(initial=0.0) > o["max_overlap"] * p["dp"]:
                 y_final[:] = sol.y[:, -1]
                 return status.WALL_PENETRATION, n_ev, t_seg
 

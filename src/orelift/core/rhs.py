@@ -13,46 +13,6 @@ from orelift.core.params import (
     N_STATE,
     N_STATE_SPIN,
     N_TERMS,
-    O_ADDED_MASS,
-    O_AM_PATH,
-    O_CH_LAW,
-    O_CLIPPED,
-    O_CONTACT,
-    O_DISPERSION,
-    O_DRAG,
-    O_DRAG_LAW,
-    O_GRAVITY,
-    O_HISTORY,
-    O_LIFT,
-    O_PRESSURE,
-    O_ROTATION,
-    O_SPIN_LIFT,
-    O_SPIN_LIFT_LAW,
-    O_VOIDAGE,
-    P_CHI,
-    P_CN,
-    P_CT,
-    P_DP,
-    P_G,
-    P_K,
-    P_KF1,
-    P_KF2,
-    P_KN,
-    P_KT0,
-    P_M_DAMP,
-    P_MA_UNIT,
-    P_MU_C,
-    P_MU_F,
-    P_MU_R,
-    P_RE_PER_SLIP,
-    P_RHO_BUOY,
-    P_RHO_F,
-    P_RHO_P,
-    P_T_FLOOR,
-    P_UT_X,
-    P_UT_Y,
-    P_UT_Z,
-    P_VOIDAGE,
     S_FLUCTUATION,
     S_HISTORY,
     S_SPIN,
@@ -64,6 +24,8 @@ from orelift.core.params import (
     T_LIFT,
     T_PRESSURE,
     T_SPIN_LIFT,
+    own_options,
+    own_params,
 )
 from orelift.physics.contact import contact_force
 from orelift.physics.drag import drag_factor_walls
@@ -100,8 +62,8 @@ def _fluid_forces(t, y, xc, yc, vcx, vcy, acx, acy, rho, mu, dp, vol, rotating, 
     viscous torque."""
     tx = ty = tz = 0.0
     ux, uy, uz, dx, dy, g, lap, acx, acy = fluid_at(y, xc, yc, vcx, vcy, acx, acy, p, o)
-    if o[O_DISPERSION]:  # the fluctuation seen enters the slip, not the fluid's acceleration
-        ux, uy, uz = ux + p[P_UT_X], uy + p[P_UT_Y], uz + p[P_UT_Z]
+    if o.dispersion:  # the fluctuation seen enters the slip, not the fluid's acceleration
+        ux, uy, uz = ux + p.ut_x, uy + p.ut_y, uz + p.ut_z
     r = math.hypot(dx, dy)
 
     # slip w = u - v and the fluid derivatives (docs/model.md §1)
@@ -116,43 +78,43 @@ def _fluid_forces(t, y, xc, yc, vcx, vcy, acx, acy, rho, mu, dp, vol, rotating, 
 
     terms[:, :] = 0.0
     c = 0.0
-    if o[O_DRAG] and o[O_VOIDAGE] == VOIDAGE_NONE:
-        c = 3.0 * math.pi * mu * dp * drag_factor_walls(o[O_DRAG_LAW], re_p, p[P_K], p[P_KF1], p[P_KF2])
-    elif o[O_DRAG]:  # in a suspension: eps^-chi F(eps w) (Di Felice 1994, physics/voidage)
-        eps = p[P_VOIDAGE]
-        chi = di_felice_exponent(eps * re_p) if o[O_VOIDAGE] == VOIDAGE_DI_FELICE else p[P_CHI]
+    if o.drag and o.voidage_law == VOIDAGE_NONE:
+        c = 3.0 * math.pi * mu * dp * drag_factor_walls(o.drag_law, re_p, p.k, p.kf1, p.kf2)
+    elif o.drag:  # in a suspension: eps^-chi F(eps w) (Di Felice 1994, physics/voidage)
+        eps = p.voidage
+        chi = di_felice_exponent(eps * re_p) if o.voidage_law == VOIDAGE_DI_FELICE else p.chi
         c = (
             3.0
             * math.pi
             * mu
             * dp
-            * drag_factor_walls(o[O_DRAG_LAW], eps * re_p, p[P_K], p[P_KF1], p[P_KF2])
+            * drag_factor_walls(o.drag_law, eps * re_p, p.k, p.kf1, p.kf2)
             * (eps ** (1.0 - chi))
         )
-    if o[O_DRAG]:
+    if o.drag:
         terms[T_DRAG, 0] = c * wx
         terms[T_DRAG, 1] = c * wy
         terms[T_DRAG, 2] = c * wz
-    if o[O_LIFT]:
+    if o.lift:
         c = 0.75 * vol * rho * saffman_mei_coefficient(re_p, re_s)  # pi d^3/8 = 3V/4
         terms[T_LIFT, 0] = -c * wz * curly  # c (w x curl u), curl u has no z component
         terms[T_LIFT, 1] = c * wz * curlx
         terms[T_LIFT, 2] = c * (wx * curly - wy * curlx)
-    if o[O_PRESSURE]:
+    if o.pressure:
         terms[T_PRESSURE, 0] = rho * vol * acx
         terms[T_PRESSURE, 1] = rho * vol * acy
         terms[T_PRESSURE, 2] = -rho * vol * (mu / rho) * lap
-    if o[O_GRAVITY]:
-        terms[T_GRAVITY, 2] = -(p[P_RHO_P] - p[P_RHO_BUOY]) * vol * p[P_G]
-    if o[O_HISTORY]:
+    if o.gravity:
+        terms[T_GRAVITY, 2] = -(p.rho_p - p.rho_buoy) * vol * p.g
+    if o.history:
         history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, terms[T_HISTORY])
     if rotating:  # spin relative to the fluid's, omega_p - curl u / 2 (docs/model.md §3.1)
         ox, oy, oz = y[9] - 0.5 * curlx, y[10] - 0.5 * curly, y[11]
-        if o[O_DRAG]:  # the viscous torque goes with the drag
+        if o.drag:  # the viscous torque goes with the drag
             tx, ty, tz = fluid_torque(ox, oy, oz, dp, rho, mu)
-        if o[O_SPIN_LIFT]:
+        if o.spin_lift:
             terms[T_SPIN_LIFT, 0], terms[T_SPIN_LIFT, 1], terms[T_SPIN_LIFT, 2] = spin_lift(
-                wx, wy, wz, ox, oy, oz, dp, rho, mu, o[O_SPIN_LIFT_LAW]
+                wx, wy, wz, ox, oy, oz, dp, rho, mu, o.spin_lift_law
             )
     return ux, uy, dx, dy, g, acx, acy, tx, ty, tz
 
@@ -170,12 +132,12 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     fresh call: ``solver.contact_fluid_forces = "held"``, docs/model.md §4) and only the contact
     force and the assembly are evaluated (not with rotation or the path derivative of F_AM).
     """
-    rho, mu, dp = p[P_RHO_F], p[P_MU_F], p[P_DP]
+    rho, mu, dp = p.rho_f, p.mu_f, p.dp
     vol = math.pi / 6.0 * dp * dp * dp
-    m_p = p[P_RHO_P] * vol
+    m_p = p.rho_p * vol
 
     xc, yc, vcx, vcy, acx, acy = axis(t, y[2], motion)
-    rotating = o[O_ROTATION] == 1
+    rotating = o.rotation == 1
     tx = ty = tz = 0.0  # torque on the particle
     ux = uy = dx = dy = g = 0.0
     if fresh:
@@ -190,7 +152,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     dydt[6] = 0.0
     dydt[7] = 0.0
     dydt[8] = 0.0
-    if o[O_CONTACT] and in_contact:
+    if o.contact and in_contact:
         delta, nx, ny, nz, vwx, vwy, vwz = wall_at(y, xc, yc, vcx, vcy, p, o)
         if delta > 0.0:
             rx, ry, rz = y[3] - vwx, y[4] - vwy, y[5] - vwz  # relative to the wall
@@ -210,13 +172,13 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
                 y[6],
                 y[7],
                 y[8],
-                p[P_KN],
-                p[P_KT0],
-                p[P_CN],
-                p[P_CT],
-                p[P_M_DAMP],
-                p[P_MU_C],
-                o[O_CLIPPED],
+                p.kn,
+                p.kt0,
+                p.cn,
+                p.ct,
+                p.m_damp,
+                p.mu_c,
+                o.clipped,
             )
             terms[T_CONTACT, 0] = fx
             terms[T_CONTACT, 1] = fy
@@ -225,7 +187,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
                 tx -= half * (ny * fz - nz * fy)
                 ty -= half * (nz * fx - nx * fz)
                 tz -= half * (nx * fy - ny * fx)
-                if p[P_MU_R] > 0.0:
+                if p.mu_r > 0.0:
                     mx, my, mz = rolling_torque(
                         y[9],
                         y[10],
@@ -235,7 +197,7 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
                         nz,
                         fx * nx + fy * ny + fz * nz,
                         half,
-                        p[P_MU_R],
+                        p.mu_r,
                         ROLLING_OMEGA_0,
                     )
                     tx += mx
@@ -251,10 +213,10 @@ def force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, fresh=Tru
     m_eff = m_p
     am = 0.0
     az_fluid = 0.0
-    if o[O_ADDED_MASS]:
+    if o.added_mass:
         m_eff = m_p + 0.5 * rho * vol
         am = 0.5 * rho * vol
-        if o[O_AM_PATH]:
+        if o.am_path:
             az_fluid = g * ((y[3] - ux) * dx + (y[4] - uy) * dy)
     dydt[0] = y[3]
     dydt[1] = y[4]
@@ -275,21 +237,21 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
     """F_H = C_H (d^2/4) sqrt(pi rho_f mu_f) [I(t) + w(0) k(t)] into ``out`` (eq. 1 with the
     initial-slip term of docs/model.md §2.2; C_H = 6 or the Michaelides-Roig correlation (11); the kernel
     k Basset's or Mei & Adrian's, ``orelift.physics.history``)."""
-    dp = p[P_DP]
+    dp = p.dp
     ch = 6.0
-    if o[O_CH_LAW] == CH_MICHAELIDES_ROIG:
+    if o.ch_law == CH_MICHAELIDES_ROIG:
         rate = math.sqrt(hs[HS_G] ** 2 + hs[HS_G + 1] ** 2 + hs[HS_G + 2] ** 2)
         ch = michaelides_roig(re_p, slip, rate, dp)
-    k = ch * 0.25 * dp * dp * math.sqrt(math.pi * p[P_RHO_F] * p[P_MU_F])
+    k = ch * 0.25 * dp * dp * math.sqrt(math.pi * p.rho_f * p.mu_f)
     beta = beta0 = 0.0  # the Basset kernel
-    unit = p[P_MA_UNIT]
+    unit = p.ma_unit
     if unit > 0.0:
-        beta = mei_adrian_beta(slip, p[P_RE_PER_SLIP], unit)
+        beta = mei_adrian_beta(slip, p.re_per_slip, unit)
         beta0 = mei_adrian_beta(
-            math.sqrt(hs[HS_W0] ** 2 + hs[HS_W0 + 1] ** 2 + hs[HS_W0 + 2] ** 2), p[P_RE_PER_SLIP], unit
+            math.sqrt(hs[HS_W0] ** 2 + hs[HS_W0 + 1] ** 2 + hs[HS_W0 + 2] ** 2), p.re_per_slip, unit
         )
     ix, iy, iz = history_integral(hist, hs, t, wx, wy, wz, beta)
-    impulsive = mei_adrian_kernel(max(t, p[P_T_FLOOR]), beta0)  # the run starts at t = 0
+    impulsive = mei_adrian_kernel(max(t, p.t_floor), beta0)  # the run starts at t = 0
     out[0] = k * (ix + hs[HS_W0] * impulsive)
     out[1] = k * (iy + hs[HS_W0 + 1] * impulsive)
     out[2] = k * (iz + hs[HS_W0 + 2] * impulsive)
@@ -299,8 +261,8 @@ def history_force(t, wx, wy, wz, re_p, slip, p, o, hist, hs, out):
 def slip_and_rate(t, y, dydt, p, o, motion):
     """Slip w = u - v at the particle and its rate along the path, du/dt|_p - dv/dt (docs/model.md §1)."""
     ux, uy, uz, dx, dy, g, _, acx, acy = fluid(t, y, p, o, motion)
-    if o[O_DISPERSION]:
-        ux, uy, uz = ux + p[P_UT_X], uy + p[P_UT_Y], uz + p[P_UT_Z]
+    if o.dispersion:
+        ux, uy, uz = ux + p.ut_x, uy + p.ut_y, uz + p.ut_z
     w = np.empty(3)
     rate = np.empty(3)
     w[0], w[1], w[2] = ux - y[3], uy - y[4], uz - y[5]
@@ -318,21 +280,21 @@ def force_history(ts, samples, dashpot, p, o, motion):
     integration."""
     n = ts.shape[0]
     out = np.zeros((n, N_TERMS, 3))
-    n_state = N_STATE_SPIN if o[O_ROTATION] else N_STATE
+    n_state = N_STATE_SPIN if o.rotation else N_STATE
     y = np.empty(n_state)
     dydt = np.empty(n_state)
     no_hist = np.zeros((0, 5))
     hs = np.zeros(N_HS)
-    o_free = o.copy()
-    o_free[O_HISTORY] = 0
-    p_contact = p.copy()
+    # copies of the records, changed per sample (used as own_p[0]: the array holds the record)
+    own_o, own_p = own_options(o), own_params(p)
+    own_o[0].history = 0
     for i in range(n):
         in_contact = not math.isnan(dashpot[i])
         if in_contact:
-            p_contact[P_CN] = dashpot[i]
-        p_contact[P_UT_X : P_UT_Z + 1] = samples[i, S_FLUCTUATION : S_FLUCTUATION + 3]
+            own_p[0].cn = dashpot[i]
+        own_p[0].ut_x, own_p[0].ut_y, own_p[0].ut_z = samples[i, S_FLUCTUATION : S_FLUCTUATION + 3]
         y[:N_STATE] = samples[i, :N_STATE]
         y[N_STATE:] = samples[i, S_SPIN : S_SPIN + n_state - N_STATE]
-        force_terms(ts[i], y, p_contact, o_free, motion, in_contact, out[i], dydt, no_hist, hs)
+        force_terms(ts[i], y, own_p[0], own_o[0], motion, in_contact, out[i], dydt, no_hist, hs)
         out[i, T_HISTORY, :] = samples[i, S_HISTORY : S_HISTORY + 3]
     return out

@@ -4,13 +4,12 @@ would have from where it was saved (the swarm redoes macro steps so, ``orelift.s
 
 Saved: the stepper's row (``ST_*``), the state, the first stage and the contact load at the step
 start, the held force terms, the history state and modes, the counters, the open wall contact
-record (those before it are closed for good) and the dashpot constant p[P_CN] (the one parameter
+record (those before it are closed for good) and the dashpot constant p.cn (the one parameter
 a step changes: the wet contact model sets it per impact).
 """
 
 from orelift._jit import kernel
 from orelift.core.integrator import ST_N_EV, ST_TOUCHING, W_LOAD, W_STATE
-from orelift.core.params import P_CN
 
 
 @kernel
@@ -60,7 +59,7 @@ def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
         _swap(row, at, events[int(st[ST_N_EV]) - 1], save)
     at += events.shape[1]
     if save:
-        row[at] = p[P_CN]
+        row[at] = p.cn
     else:
-        p[P_CN] = row[at]
+        p.cn = row[at]
     return at + 1

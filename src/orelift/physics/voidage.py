@@ -14,7 +14,7 @@ from scipy.optimize import brentq
 from orelift._jit import kernel
 from orelift.physics.drag import DRAG_PAPER, drag_factor
 
-# the drag's voidage correction in the kernel (option O_VOIDAGE): none (the isolated particle),
+# the drag's voidage correction in the kernel (option o.voidage_law): none (the isolated particle),
 # Di Felice's exponent at the local Reynolds number, or the fixed exponent that reproduces
 # Richardson & Zaki's settling law (``richardson_zaki_chi``)
 VOIDAGE_NONE, VOIDAGE_DI_FELICE, VOIDAGE_RICHARDSON_ZAKI = 0, 1, 2

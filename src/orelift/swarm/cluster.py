@@ -67,14 +67,14 @@ RELEASE_EVERY = 8
 @kernel
 def accelerated_mass(p, o):
     """Mass that the pair force accelerates (with added mass: (rho_p + rho_f/2) V, eq. 2)."""
-    vol = math.pi / 6.0 * p[params.P_DP] ** 3
-    return (p[params.P_RHO_P] + (0.5 * p[params.P_RHO_F] if o[params.O_ADDED_MASS] else 0.0)) * vol
+    vol = math.pi / 6.0 * p.dp**3
+    return (p.rho_p + (0.5 * p.rho_f if o.added_mass else 0.0)) * vol
 
 
 @kernel
 def solid_mass(p):
     """The sphere's own mass rho_p V (its rotation carries no added mass)."""
-    return p[params.P_RHO_P] * math.pi / 6.0 * p[params.P_DP] ** 3
+    return p.rho_p * math.pi / 6.0 * p.dp**3
 
 
 @kernel
@@ -192,7 +192,7 @@ def _inside(kind, idx, t, h, yy, k, theta, grp, buf_a, buf_b):
     if kind == 0:
         lo = idx * ns
         dense(yy[lo : lo + ns], k[:, lo : lo + ns], h, theta, buf_a)
-        return overlap(t + theta * h, buf_a, grp.p_all[grp.members[idx]], grp.o, grp.motion)
+        return overlap(t + theta * h, buf_a, grp.p_all[grp.members[idx]], grp.o[0], grp.motion)
     a, b = grp.pairs[idx, 0], grp.pairs[idx, 1]
     dense(yy[a * ns : (a + 1) * ns], k[:, a * ns : (a + 1) * ns], h, theta, buf_a)
     dense(yy[b * ns : (b + 1) * ns], k[:, b * ns : (b + 1) * ns], h, theta, buf_b)
@@ -375,9 +375,9 @@ def _gather(t0, grp, g):
     for m in range(n_m):
         i = grp.members[m]
         yy[m * ns : (m + 1) * ns] = grp.work[i, W_STATE, :ns]
-        g.masses[m] = accelerated_mass(grp.p_all[i], grp.o)
+        g.masses[m] = accelerated_mass(grp.p_all[i], grp.o[0])
         g.wall_open[m] = grp.st[i, ST_TOUCHING] != 0.0
-        g.wall_in[m] = overlap(t0, yy[m * ns : (m + 1) * ns], grp.p_all[i], grp.o, grp.motion)
+        g.wall_in[m] = overlap(t0, yy[m * ns : (m + 1) * ns], grp.p_all[i], grp.o[0], grp.motion)
         h = min(h, grp.st[i, ST_H])
     base = n_m * ns
     for q in range(n_p):
@@ -423,14 +423,14 @@ def _group_rhs(t, y, dy, grp, g, fresh):
         grp.pairs,
         grp.radii,
         grp.p_all,
-        grp.o,
+        grp.o[0],
         grp.motion,
         g.terms,
         g.wall_open,
         g.pair_rec,
         grp.material,
         grp.length,
-        grp.o[params.O_CLIPPED],
+        grp.o[0].clipped,
         g.masses,
         hist,
         hs,
@@ -535,14 +535,14 @@ def _first_event(t, h, grp, g):
     for m in range(grp.members.shape[0]):
         i = grp.members[m]
         y1m = ynew[m * ns : (m + 1) * ns]
-        g1 = overlap(t + h, y1m, grp.p_all[i], grp.o, grp.motion)
+        g1 = overlap(t + h, y1m, grp.p_all[i], grp.o[0], grp.motion)
         g.wall_end[m] = g1
         closed = g.wall_open[m] == 0
         interior = False  # interior points only where the wall is in reach
         if closed:
             if g.speed_at_t[m] < 0.0:
-                g.speed_at_t[m] = wall_speed(t, yy[m * ns : (m + 1) * ns], grp.p_all[i], grp.o, grp.motion)
-            g.speed_end[m] = wall_speed(t + h, y1m, grp.p_all[i], grp.o, grp.motion)
+                g.speed_at_t[m] = wall_speed(t, yy[m * ns : (m + 1) * ns], grp.p_all[i], grp.o[0], grp.motion)
+            g.speed_end[m] = wall_speed(t + h, y1m, grp.p_all[i], grp.o[0], grp.motion)
             interior = may_touch(g.wall_in[m], g1, h, g.speed_at_t[m], g.speed_end[m])
         th = _crossing(0, m, closed, interior, g.wall_in[m], g1, t, h, yy, k, grp, g)
         g.wall_th[m] = th
@@ -590,7 +590,7 @@ def _sample_members(t, h, t_new, i_out, grp, g):
                 grp.t_out[i_out],
                 y,
                 grp.p_all[i],
-                grp.o,
+                grp.o[0],
                 grp.motion,
                 g.wall_open[m] != 0,
                 g.sample_terms,
@@ -615,13 +615,13 @@ def _record_steps(t, h_step, theta_cut, grp, g):
         i = grp.members[m]
         if theta_cut < 1.0:
             g.wall_end[m] = overlap(
-                t + h_step, g.ynew[m * ns : (m + 1) * ns], grp.p_all[i], grp.o, grp.motion
+                t + h_step, g.ynew[m * ns : (m + 1) * ns], grp.p_all[i], grp.o[0], grp.motion
             )
         if g.wall_open[m]:
             ev = grp.events[i, int(grp.st[i, ST_N_EV]) - 1]
             record_step(ev, h_step, g.wall_end[m], grp.work[i, W_LOAD, 6:9], in_impact(ev, t))
             grp.counters[i, C_CONTACT_STEPS] += 1
-            if g.wall_end[m] > grp.p_all[i, params.P_MAX_OVERLAP]:
+            if g.wall_end[m] > grp.o[0].max_overlap * grp.p_all[i].dp:
                 code = status.WALL_PENETRATION
     for q in range(grp.pairs.shape[0]):
         a, b = grp.pairs[q, 0], grp.pairs[q, 1]
@@ -650,11 +650,13 @@ def _event(kind, idx, t, h, grp, n_steps_contact, g):
             n_ev = int(grp.st[i, ST_N_EV])
             if n_ev >= grp.events.shape[1]:
                 return h, status.EVENT_OVERFLOW
-            h_next = open_record(grp.events[i, n_ev], t, ym, grp.p_all[i], grp.o, grp.motion)  # t_c/N
+            h_next = open_record(grp.events[i, n_ev], t, ym, grp.p_all[i], grp.o[0], grp.motion)  # t_c/N
             grp.st[i, ST_N_EV] = n_ev + 1
             g.wall_open[idx] = 1
         else:
-            close_record(grp.events[i, int(grp.st[i, ST_N_EV]) - 1], t, ym, grp.p_all[i], grp.o, grp.motion)
+            close_record(
+                grp.events[i, int(grp.st[i, ST_N_EV]) - 1], t, ym, grp.p_all[i], grp.o[0], grp.motion
+            )
             g.wall_open[idx] = 0
         ym[6:9] = 0.0  # the tangential displacement is reset at contact start and end
         return h_next, status.OK
@@ -722,7 +724,12 @@ def _accepted(t, grp, g, history, cut):
         grp.counters[i, C_STEPS] += 1
         if history:
             w_new, g_new = slip_and_rate(
-                t, g.yy[m * ns : (m + 1) * ns], g.k[0, m * ns : (m + 1) * ns], grp.p_all[i], grp.o, grp.motion
+                t,
+                g.yy[m * ns : (m + 1) * ns],
+                g.k[0, m * ns : (m + 1) * ns],
+                grp.p_all[i],
+                grp.o[0],
+                grp.motion,
             )
             commit(
                 hist[i],
@@ -730,8 +737,8 @@ def _accepted(t, grp, g, history, cut):
                 t,
                 w_new,
                 g_new,
-                grp.p_all[i, params.P_RE_PER_SLIP],
-                grp.p_all[i, params.P_MA_UNIT],
+                grp.p_all[i].re_per_slip,
+                grp.p_all[i].ma_unit,
             )
         g.wall_in[m] = g.wall_end[m]
         g.speed_at_t[m] = g.speed_end[m] if g.wall_open[m] == 0 and not cut else -1.0
@@ -798,21 +805,22 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
         borrowed(swarm.n_pair_events), borrowed(swarm.open_from), (borrowed(swarm.hist), borrowed(swarm.hs)),
         borrowed(swarm.t_out), borrowed(swarm.samples),
     )  # fmt: skip
-    members, pairs, radii, p_all, o, motion = grp.members, grp.pairs, grp.radii, grp.p_all, grp.o, grp.motion
+    members, pairs, radii, p_all, o, motion = (
+        grp.members,
+        grp.pairs,
+        grp.radii,
+        grp.p_all,
+        grp.o[0],
+        grp.motion,
+    )
     st, counters, length = grp.st, grp.counters, grp.length
     g = _borrowed(workspace)  # held by the caller through the call
     h, code = _gather(t0, grp, g)
-    first = p_all[members[0]]
-    rtol, atol, h_free, n_steps_contact = (
-        first[params.P_RTOL],
-        first[params.P_ATOL],
-        first[params.P_H_FREE],
-        first[params.P_CONTACT_STEPS],
-    )
+    rtol, atol, h_free, n_steps_contact = o.rtol, o.atol, o.h_free, o.contact_steps
     t = t0
     _group_rhs(t, g.yy, g.k[0], grp, g, True)
     _start_loads(grp, g, True)
-    hold_option, history = o[params.O_HOLD_FLUID] == 1, o[params.O_HISTORY] != 0
+    hold_option, history = o.hold_fluid == 1, o.history != 0
     i_out = int(st[members[0], ST_I_OUT])
     accepted = 0
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
@@ -939,7 +947,7 @@ def own_stepper_first_stage(t, i, swarm):
     """Ready particle i's own stepper at t after a group handed it back
     (``orelift.core.integrator.first_stage`` on its rows of ``swarm``)."""
     s = swarm
-    first_stage(t, s.p_all[i], s.o, s.motion, s.hist[i], s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i])
+    first_stage(t, s.p_all[i], s.o[0], s.motion, s.hist[i], s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i])
 
 
 @kernel
@@ -948,7 +956,7 @@ def own_stepper_advance(t_stop, i, swarm):
     ``swarm``); returns its status code."""
     s = swarm
     advance(
-        t_stop, s.p_all[i], s.o, s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
+        t_stop, s.p_all[i], s.o[0], s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
         s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
     )  # fmt: skip
     return int(s.st[i, ST_CODE])

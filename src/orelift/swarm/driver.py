@@ -28,7 +28,6 @@ from orelift.core.integrator import (
     interval_slack,
     start,
 )
-from orelift.core.params import O_DISPERSION, P_DP, P_RHO_BUOY, P_RHO_F, P_RHO_P, P_VOIDAGE
 from orelift.swarm.cluster import (
     advance_cluster,
     open_pair_record,
@@ -140,7 +139,7 @@ def relative_speed_bound(t, dt, swarm, pos):
     what a rebound off the wall could add (``wall_rebound``). Fills ``pos`` with
     the centres relative to the axis, z wrapped into the section."""
     work, k, st, p_all, o, motion, length = (
-        swarm.work, swarm.k, swarm.st, swarm.p_all, swarm.o, swarm.motion, swarm.length
+        swarm.work, swarm.k, swarm.st, swarm.p_all, swarm.o[0], swarm.motion, swarm.length
     )  # fmt: skip
     n = work.shape[0]
     mean_v = np.zeros(3)
@@ -209,7 +208,7 @@ def reachable_pairs(pairs, t, dt, swarm):
             rebound[j] = max(rebound[j], 2.0 * speeds[q])
     for i in range(n):
         rebound[i] = max(
-            rebound[i], wall_rebound(t, dt, work[i, W_STATE], st[i], swarm.p_all[i], swarm.o, swarm.motion)
+            rebound[i], wall_rebound(t, dt, work[i, W_STATE], st[i], swarm.p_all[i], swarm.o[0], swarm.motion)
         )
     keep = np.zeros(pairs.shape[0], dtype=np.bool_)
     for q in range(pairs.shape[0]):
@@ -283,9 +282,9 @@ def set_voidage(eps, rho_solid, voidage_on, mixture_buoyancy, p_all):
     ``eps``: the mixture's eps rho_f + (1 - eps) rho_s, rho_s the swarm's mean solid density."""
     for i in range(eps.shape[0]):
         if voidage_on:
-            p_all[i, P_VOIDAGE] = eps[i]
+            p_all[i].voidage = eps[i]
         if mixture_buoyancy:
-            p_all[i, P_RHO_BUOY] = eps[i] * p_all[i, P_RHO_F] + (1.0 - eps[i]) * rho_solid
+            p_all[i].rho_buoy = eps[i] * p_all[i].rho_f + (1.0 - eps[i]) * rho_solid
 
 
 @kernel
@@ -371,7 +370,7 @@ def start_all(y0, swarm):
     s = swarm
     for i in prange(y0.shape[0]):
         start(
-            y0[i], s.p_all[i], s.o, s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
+            y0[i], s.p_all[i], s.o[0], s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
             s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
         )  # fmt: skip
 
@@ -418,10 +417,10 @@ def walk_all(t, states, p_all, o, motion, walk):
     n = states.shape[0]
     wanted = np.empty(n)
     for i in prange(n):
-        wanted[i] = next_interval(t, states[i], p_all[i], o, motion, walk[i])
+        wanted[i] = next_interval(t, states[i], p_all[i], o[0], motion, walk[i])
     dt = wanted.min()
     for i in prange(n):
-        refresh(t, dt, states[i], p_all[i], o, motion, walk[i])
+        refresh(t, dt, states[i], p_all[i], o[0], motion, walk[i])
     return t + dt
 
 
@@ -547,7 +546,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
     macro step that fills a particle's contact records is put back whole and the run returns
     EVENT_OVERFLOW with ``clock`` (the time, the next voidage update, the next walk) set to go on
     from there once the records have room. With ``settings.voidage_on`` each particle's
-    P_VOIDAGE follows the local solids fraction and with ``mixture_buoyancy`` its P_RHO_BUOY the
+    p.voidage follows the local solids fraction and with ``mixture_buoyancy`` its p.rho_buoy the
     mixture's density, held for a macro step (the caller sets them for t = 0). With turbulent
     dispersion each particle's random walk (row i of ``walk``, its stream i) is drawn for all at
     once over intervals that end macro steps (``walk_all``). With ``flow``
@@ -556,7 +555,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
     code, time reached); any other failure of a particle stops the run."""
     n = y0.shape[0]
     t_end = settings.t_end
-    walking = swarm.o[O_DISPERSION] != 0
+    walking = swarm.o[0].dispersion != 0
     lone_walker = walking and n == 1
     flowing = flow.control[0] != FLOW_VELOCITY
     section_held = n > 1 and (settings.voidage_on or settings.mixture_buoyancy)
@@ -564,15 +563,15 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         flow_update(True, 0.0, y0, swarm, settings.pipe_radius, settings.slab, flow)
     if walking and not resume:
         for i in range(n):
-            walk_start(walk[i], i, swarm.o)
+            walk_start(walk[i], i, swarm.o[0])
         clock[2] = walk_all(0.0, y0, swarm.p_all, swarm.o, swarm.motion, walk)
     if not resume:
         start_all(y0, swarm)
     volumes = np.empty(n)
     solid_mass = solid_volume = 0.0
     for i in range(n):
-        volumes[i] = math.pi / 6.0 * swarm.p_all[i, P_DP] ** 3
-        solid_mass += swarm.p_all[i, P_RHO_P] * volumes[i]
+        volumes[i] = math.pi / 6.0 * swarm.p_all[i].dp ** 3
+        solid_mass += swarm.p_all[i].rho_p * volumes[i]
         solid_volume += volumes[i]
     rho_solid = solid_mass / solid_volume
     pos = np.empty((n, 3))

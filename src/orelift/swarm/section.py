@@ -14,7 +14,7 @@ R the reaction of the fluid forces on the slab's particles (drag, lift, added ma
 the flow's own pressure terms, every fluid force but the buoyancy V G) and tau_w the fluid's wall
 shear stress f_D rho_f u|u|/8, the Darcy friction factor f_D from the ``fluids`` library (Clamond's
 solution of Colebrook's equation) at the pipe's roughness. The particles feel G as their buoyancy
-(P_RHO_BUOY = G/g). Each particle's fluid force over the last interval is exact, from its momentum:
+(p.rho_buoy = G/g). Each particle's fluid force over the last interval is exact, from its momentum:
 m dv = (V G - m g + F_fluid + F_contact) dt, the contact impulses taken from the wall and pair
 contact records (the steppers' own quadrature). Slab values are shared and read back by the linear
 (cloud-in-cell) weights of ``slab_weights``. The coupling is explicit: G, u_f and the voidage are
@@ -30,7 +30,6 @@ from orelift._jit import kernel
 from orelift.core.contact_record import R_IMPULSE, R_T_END
 from orelift.core.dispersion import DISPERSION_PIPE
 from orelift.core.integrator import ST_N_EV
-from orelift.core.params import O_DISPERSION, P_DP, P_G, P_RHO_BUOY, P_RHO_P, P_U, P_USTAR
 from orelift.swarm.cluster import PE_J
 
 # the smallest voidage the drag correction and the continuity are evaluated at (Di Felice's data
@@ -137,8 +136,8 @@ def flow_update(first, t, states, swarm, pipe_radius, slab, flow):
     """The section's flow at time t from the particles' states (rows of ``states``): each slab's
     voidage, solids flux, fluid velocity (continuity), wall shear and pressure gradient (the
     fluid's momentum over the interval since the last update; with ``first``, at t = 0, the
-    suspended mixture's weight and the wall friction), read back into every particle's P_U,
-    P_RHO_BUOY (and P_USTAR); the window integrals and the output rows up to t. ``flow``:
+    suspended mixture's weight and the wall friction), read back into every particle's p.u,
+    p.rho_buoy (and p.ustar); the window integrals and the output rows up to t. ``flow``:
     ``SectionFlow``; ``swarm`` the particles' (``orelift.swarm.state.Swarm``)."""
     control, table, friction, consts, slabs, held, counted, sums, series = flow
     p_all, length, t_out = swarm.p_all, swarm.length, swarm.t_out
@@ -148,7 +147,7 @@ def flow_update(first, t, states, swarm, pipe_radius, slab, flow):
     area = math.pi * pipe_radius * pipe_radius
     cell = area * width
     rho_f, mu_f, diameter = consts[K_RHO_F], consts[K_MU_F], consts[K_DIAMETER]
-    g = p_all[0, P_G]
+    g = p_all[0].g
     j = flux_at(table, t)
     dt = t - sums[U_T_LAST]
     total = np.empty(n)
@@ -165,13 +164,13 @@ def flow_update(first, t, states, swarm, pipe_radius, slab, flow):
     volume = 0.0
     for i in range(n):
         y = states[i]
-        vol = math.pi / 6.0 * p_all[i, P_DP] ** 3
-        m = p_all[i, P_RHO_P] * vol
+        vol = math.pi / 6.0 * p_all[i].dp ** 3
+        m = p_all[i].rho_p * vol
         s0, s1, w1 = slab_weights(y[2], length, width, n_s)
         f = 0.0
         if not first:  # the fluid force over the interval, from the particle's momentum
             f = (m * (y[5] - held[i, H_VZ]) - (total[i] - held[i, H_IMPULSE])) / dt + (
-                m - vol * p_all[i, P_RHO_BUOY]
+                m - vol * p_all[i].rho_buoy
             ) * g
         held[i, H_VZ] = y[5]
         held[i, H_IMPULSE] = total[i]
@@ -223,15 +222,15 @@ def flow_update(first, t, states, swarm, pipe_radius, slab, flow):
         slabs[s, SL_EPS_U] = eps_u[s]
         g_mean += slabs[s, SL_G] / n_s
     momentum += rho_f * u_mean * fluid_volume * cell
-    pipe = swarm.o[O_DISPERSION] == DISPERSION_PIPE
+    pipe = swarm.o[0].dispersion == DISPERSION_PIPE
     for i in range(n):
         s0, s1, w1 = slab_weights(states[i, 2], length, width, n_s)
         u = (1.0 - w1) * slabs[s0, SL_U] + w1 * slabs[s1, SL_U]
-        p_all[i, P_U] = u / consts[K_BULK_RATIO]
-        p_all[i, P_RHO_BUOY] = ((1.0 - w1) * slabs[s0, SL_G] + w1 * slabs[s1, SL_G]) / g
+        p_all[i].u = u / consts[K_BULK_RATIO]
+        p_all[i].rho_buoy = ((1.0 - w1) * slabs[s0, SL_G] + w1 * slabs[s1, SL_G]) / g
         if pipe:  # the friction velocity of the slabs' mean flow
             tau = (1.0 - w1) * abs(slabs[s0, SL_TAU]) + w1 * abs(slabs[s1, SL_TAU])
-            p_all[i, P_USTAR] = max(math.sqrt(tau / rho_f), 1e-12)
+            p_all[i].ustar = max(math.sqrt(tau / rho_f), 1e-12)
     _account(
         first,
         t,

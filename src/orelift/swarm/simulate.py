@@ -23,10 +23,6 @@ from orelift.core.params import (
     GRAVITY,
     N_SAMPLE,
     N_TERMS,
-    O_DRAG_LAW,
-    O_VOIDAGE,
-    P_CHI,
-    P_RHO_P,
     history_table,
     initial_state,
     pack,
@@ -83,16 +79,16 @@ def prepare_particles(case: Case, positions=None, velocities=None):
     _, o, motion = packed[next(iter(packed))]
     o = o.copy()
     law = VOIDAGE_LAWS.get(case.swarm.voidage_drag, VOIDAGE_NONE) if len(d) > 1 else VOIDAGE_NONE
-    o[O_VOIDAGE] = law
+    o["voidage_law"] = law
     if law == VOIDAGE_RICHARDSON_ZAKI:
         for i, c in enumerate(cases):
-            p_all[i, P_CHI] = richardson_zaki_chi(
+            p_all[i]["chi"] = richardson_zaki_chi(
                 c.particle.diameter,
                 c.particle.density,
                 case.fluid.density,
                 case.fluid.viscosity,
                 GRAVITY,
-                o[O_DRAG_LAW],
+                o["drag_law"],
             )
     y0 = np.array([initial_state(c) for c in cases])
     return cases, p_all, o, motion, y0
@@ -140,8 +136,8 @@ class SwarmRun:
     case: Case
     cases: list[Case]
     diameters: np.ndarray
-    p_all: np.ndarray
-    o: np.ndarray
+    p_all: np.ndarray  # the particles' records (orelift.core.params.PARAMS), one per particle
+    o: np.void  # the options record, shared
     motion: np.ndarray
     y0: np.ndarray
     t_out: np.ndarray
@@ -189,14 +185,14 @@ class SwarmRun:
         t_out, _ = output_times(sampled)
         rows = len(t_out) if window is None else min(window, len(t_out))
         slab = fraction_slab(case, diameters)
-        voidage_on = o[O_VOIDAGE] != VOIDAGE_NONE
+        voidage_on = o["voidage_law"] != VOIDAGE_NONE
         mixture = (
             n > 1
             and case.swarm.buoyancy == "mixture"
             and case.forces.gravity
             and case.flow.control == "velocity"
         )
-        rho_solid = float(np.sum(p_all[:, P_RHO_P] * diameters**3) / np.sum(diameters**3))
+        rho_solid = float(np.sum(p_all["rho_p"] * diameters**3) / np.sum(diameters**3))
         if voidage_on or mixture:
             eps = local_voidage(
                 y0[:, 2], np.pi / 6 * diameters**3, case.riser.diameter / 2, case.swarm.length, slab
@@ -314,7 +310,7 @@ class SwarmRun:
             pair_events=self.pair_events,
             n_pair_events=self.n_pair,
             open_from=np.zeros(len(self.cases), dtype=np.int64),
-            o=self.o,
+            o=np.array([self.o]),  # the options record, held once (a record array: see state.Swarm)
             motion=self.motion,
             t_out=t_out,
             material=self.material,

@@ -15,7 +15,10 @@ class Swarm(NamedTuple):
     terms, history state and modes, stepper row (``ST_*``), counters, wall contact records and
     samples; the pair contact records (``pair_events[i]``: those of i with a partner of higher
     index), their counts and where the open ones begin; and what all particles share: the
-    options, the axis motion, the output times, the pair material and the section's length."""
+    options, the axis motion, the output times, the pair material and the section's length.
+    ``p_all`` is an array of particle records (``orelift.core.params.PARAMS``); ``o`` is a
+    one-row array of the options record, read as ``o[0]`` (numba cannot hand a record itself
+    into a parallel loop)."""
 
     radii: np.ndarray
     p_all: np.ndarray
