@@ -100,7 +100,7 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
         pair_events=np.full((2, 4, N_PAIR_FIELDS), np.nan),
         n_pair_events=np.zeros(2, dtype=np.int64),
         open_from=np.zeros(2, dtype=np.int64),
-        o=o,
+        o=np.array([o]),  # the options record, held once (state.Swarm)
         motion=motion,
         t_out=t_out,
         material=material,
