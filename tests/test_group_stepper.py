@@ -18,10 +18,8 @@ from orelift.core.integrator import (
     E_VN_OUT,
     N_COUNTERS,
     N_EVENT_FIELDS,
-    N_ST,
     N_WORK,
-    ST_N_EV,
-    ST_T,
+    STEPPER,
     advance,
     start,
 )
@@ -53,7 +51,7 @@ def _steppers(case, positions):
         "k": np.zeros((n, N_STAGES, ns)),
         "terms": np.zeros((n, N_TERMS, 3)),
         "hs": np.zeros((n, N_HS)),
-        "st": np.zeros((n, N_ST)),
+        "st": np.zeros(n, dtype=STEPPER),
         "hist": np.tile(history_table(case), (n, 1, 1)),
     }
     for i in range(n):
@@ -109,9 +107,9 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
     code = advance_cluster(
         0.0, t_end, np.array([0, 1]), np.array([[0, 1]]), swarm, np.zeros(2, dtype=np.int64), True
     )
-    assert code == 0 and group["st"][0, ST_T] == alone["st"][0, ST_T] == t_end
-    n_ev = int(alone["st"][0, ST_N_EV])
-    assert n_ev == 1 and int(group["st"][0, ST_N_EV]) == 1 and int(group["st"][1, ST_N_EV]) == 1
+    assert code == 0 and group["st"][0]["t"] == alone["st"][0]["t"] == t_end
+    n_ev = int(alone["st"][0]["n_ev"])
+    assert n_ev == 1 and int(group["st"][0]["n_ev"]) == 1 and int(group["st"][1]["n_ev"]) == 1
     got, ref = group["events"][0, 0], alone["events"][0, 0]
     for field in (E_VN_OUT, E_MAX_OVERLAP, E_H_MAX, E_STEPS):
         assert got[field] == ref[field]

@@ -25,3 +25,19 @@ def _data_pointer(typingctx, arr):
 def borrowed(a):
     """A C-contiguous view of ``a`` that is not reference counted (see the module note)."""
     return carray(_data_pointer(a), a.shape)
+
+
+@intrinsic
+def _record_pointer(typingctx, record):
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return types.CPointer(types.float64)(record), codegen
+
+
+@kernel(inline="always")
+def record_words(record, n):
+    """The n 8-byte fields of ``record`` as a float64 view, to copy the record whole: an integer
+    field's bits travel unchanged (a copy does no arithmetic). Not reference counted (see the
+    module note)."""
+    return carray(_record_pointer(record), n)

@@ -9,6 +9,7 @@ overlap. Nothing here runs in the Python interpreter.
 
 import math
 
+import numba
 import numpy as np
 
 from orelift._jit import kernel
@@ -219,43 +220,45 @@ def close_record(ev, te, ye, p, o, motion):
         ev[E_W_END : E_W_END + 3] = ye[N_STATE : N_STATE + 3]
 
 
-# the stepper's scalar state between calls of ``advance`` (one float64 row per particle)
-(
-    ST_T,
-    ST_H,
-    ST_H_CONTACT,
-    ST_IN_PHASE,
-    ST_TOUCHING,
-    ST_N_EV,
-    ST_I_OUT,
-    ST_D_CUR,
-    ST_FLUID_AT_T,
-    ST_CODE,
-    ST_SOFT,  # how far t_stop may move to end a step there (the random walk's interval ends); 0: not
-) = range(11)
-N_ST = 11
+# The stepper's record ``st``: its scalar state between calls of ``advance`` (one per particle)
+STEPPER = np.dtype(
+    [
+        ("t", np.float64),  # the time reached
+        ("h", np.float64),  # the step the controller proposes next
+        ("h_contact", np.float64),  # the contact step t_c / N of the current impact
+        ("in_phase", np.int64),  # 1 while stepping finely near or in a wall contact
+        ("touching", np.int64),  # 1 while the overlap is > 0 (a wall contact record is open)
+        ("n_ev", np.int64),  # wall contact records written
+        ("i_out", np.int64),  # the next output sample
+        ("d_cur", np.float64),  # the overlap at t
+        ("fluid_at_t", np.int64),  # 1 when the held fluid forces are those at t
+        ("code", np.int64),  # the status (``orelift.core.status``)
+        ("soft", np.float64),  # how far t_stop may move to end a step there (the walk's intervals); 0: not
+    ]
+)
+STEPPER_TYPE = numba.from_dtype(STEPPER)
 
 
 @kernel(inline="always")
 def store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code):
-    """The stepper's scalar state into its row ``st`` (``ST_*``): by ``advance`` and ``start``, and
+    """The stepper's scalar state into its record ``st`` (``STEPPER``): by ``advance`` and ``start``, and
     by a group that hands a particle back (``orelift.swarm.cluster``)."""
-    st[ST_T] = t
-    st[ST_H] = h
-    st[ST_H_CONTACT] = h_contact
-    st[ST_IN_PHASE] = in_phase
-    st[ST_TOUCHING] = touching
-    st[ST_N_EV] = n_ev
-    st[ST_I_OUT] = i_out
-    st[ST_D_CUR] = d_cur
-    st[ST_FLUID_AT_T] = fluid_at_t
-    st[ST_CODE] = code
+    st.t = t
+    st.h = h
+    st.h_contact = h_contact
+    st.in_phase = in_phase
+    st.touching = touching
+    st.n_ev = n_ev
+    st.i_out = i_out
+    st.d_cur = d_cur
+    st.fluid_at_t = fluid_at_t
+    st.code = code
 
 
 @kernel(inline="always")
 def interval_slack(t, t_next, t_end):
     """How far the walk's interval [t, t_next] may end early or late to end at a step's end
-    (``advance``'s ST_SOFT): a quarter of it, never past t_end. The walk's draws hold for the
+    (``advance``'s st.soft): a quarter of it, never past t_end. The walk's draws hold for the
     interval drawn; the one realised differs from it by e, zero-mean within half a step, which
     changes the long-time dispersion by Var(e)/dt^2 (docs/dispersion.md)."""
     if t_next >= t_end:
@@ -274,14 +277,15 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     on views of them without reference counts (``orelift.core.borrowed``)."""
     n = y0.shape[0]  # N_STATE, or N_STATE_SPIN with rotation
     # copies: the wet model resets the dashpot (own[0].cn), the history modes advance; the
-    # record is used as own[0], so that the array holding it lives through the run
+    # records are used as own[0] and stepper[0], so that the arrays holding them live through
+    # the run (a record read from an array does not keep it)
     own, hist = own_params(p), hist.copy()
-    work, k, terms, hs, st = (
+    work, k, terms, hs, stepper = (
         np.zeros((N_WORK, n)),
         np.zeros((N_STAGES, n)),
         np.zeros((N_TERMS, 3)),
         np.zeros(N_HS),
-        np.zeros(N_ST),
+        np.zeros(1, dtype=STEPPER_TYPE),
     )
     for c in range(counters.shape[0]):
         counters[c] = 0
@@ -290,9 +294,9 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
     if o.dispersion:
         walk_start(walk, 0, o)
         t_next = walk_on(0.0, y0, own[0], o, motion, walk)
-    start(y0, own[0], o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st)
+    start(y0, own[0], o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, stepper[0])
     if o.dispersion:
-        st[ST_SOFT] = interval_slack(0.0, t_next, t_end)
+        stepper[0].soft = interval_slack(0.0, t_next, t_end)
     while True:  # one call of advance without the walk
         advance(
             min(t_next, t_end),
@@ -308,19 +312,19 @@ def integrate(y0, t_end, p, o, motion, t_out, samples, events, counters, hist, y
             k,
             terms,
             hs,
-            st,
+            stepper[0],
         )
-        t = st[ST_T]
-        if t >= t_end or st[ST_CODE] != status.OK:
+        t = stepper[0].t
+        if t >= t_end or stepper[0].code != status.OK:
             break
         t_next = walk_on(t, work[W_STATE], own[0], o, motion, walk)
-        st[ST_SOFT] = interval_slack(t, t_next, t_end)
-        first_stage(t, own[0], o, motion, hist, work, k, terms, hs, st)
+        stepper[0].soft = interval_slack(t, t_next, t_end)
+        first_stage(t, own[0], o, motion, hist, work, k, terms, hs, stepper[0])
         counters[C_RHS] += 1
-    code = int(st[ST_CODE])
+    code = stepper[0].code
     failed_in_trial = code == status.NON_FINITE or code == status.WALL_PENETRATION
     y_final[:] = work[W_TRIAL] if failed_in_trial else work[W_STATE]
-    return code, int(st[ST_N_EV]), st[ST_T]
+    return code, stepper[0].n_ev, stepper[0].t
 
 
 @kernel
@@ -374,16 +378,16 @@ def first_stage(t, p, o, motion, hist, work, k, terms, hs, st):
     """The first stage k[0] = f(t, y), the fluid rows of ``terms`` and the step's contact load
     afresh at the stepper's state (with the wall contact it is in), after ``p`` changed between
     calls of ``advance`` or a group handed the particle back."""
-    force_terms(t, work[W_STATE], p, o, motion, st[ST_IN_PHASE] != 0.0, terms, k[0], hist, hs)
+    force_terms(t, work[W_STATE], p, o, motion, st.in_phase != 0, terms, k[0], hist, hs)
     work[W_LOAD, 0:3] = terms[T_CONTACT]
-    st[ST_FLUID_AT_T] = 1.0
+    st.fluid_at_t = 1
 
 
 @kernel(inline="always")
 def _step_length(h, t, t_stop, soft, o, step_fixed, in_phase, impact, touching, h_contact):
     """The trial step from t: the paper's fixed contact step, t_c/N in an impact or while
     approaching the wall, else the error-controlled h (at most the free-flight limit); cut to
-    end at t_stop, or with ``soft`` (ST_SOFT) a little early or a whole step late rather than on
+    end at t_stop, or with ``soft`` (st.soft) a little early or a whole step late rather than on
     a sliver. Returns (h, the step before the cut, whether to stop at t instead)."""
     if step_fixed:
         h = o.h_contact_fixed
@@ -512,7 +516,7 @@ def _next_stage(
 def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, k, terms, hs, st):
     """Step from the stepper's state ``st`` (``start``) until t = t_stop, the last step
     cut to end there (a step cut so keeps the length it had for the next call); stops early at a
-    failure (``st[ST_CODE]``). ``p`` and ``hist`` are the stepper's own copies (the wet contact
+    failure (``st.code``). ``p`` and ``hist`` are the stepper's own copies (the wet contact
     model resets the dashpot constant at each impact, the history modes advance with every
     accepted step)."""
     motion, t_out = borrowed(motion), borrowed(t_out)  # the records p, o are not counted
@@ -525,11 +529,11 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     fixed = o.fixed_contact_step == 1
     hold = o.hold_fluid == 1  # fluid forces held through the stages of a contact step
 
-    t, h, h_contact, soft = st[ST_T], st[ST_H], st[ST_H_CONTACT], st[ST_SOFT]
-    in_phase, touching = st[ST_IN_PHASE] != 0.0, st[ST_TOUCHING] != 0.0
-    n_ev, i_out, d_cur = int(st[ST_N_EV]), int(st[ST_I_OUT]), st[ST_D_CUR]
-    fluid_at_t = st[ST_FLUID_AT_T] != 0.0
-    code = int(st[ST_CODE])
+    t, h, h_contact, soft = st.t, st.h, st.h_contact, st.soft
+    in_phase, touching = st.in_phase != 0, st.touching != 0
+    n_ev, i_out, d_cur = st.n_ev, st.i_out, st.d_cur
+    fluid_at_t = st.fluid_at_t != 0
+    code = st.code
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = controller_start(h)
 
     while t < t_stop and code == status.OK:

@@ -2,25 +2,28 @@
 ``advance`` changes and the next one reads, so that a stepper put back goes on exactly as it
 would have from where it was saved (the swarm redoes macro steps so, ``orelift.swarm.rollback``).
 
-Saved: the stepper's row (``ST_*``), the state, the first stage and the contact load at the step
+Saved: the stepper's record (``STEPPER``), the state, the first stage and the contact load at the step
 start, the held force terms, the history state and modes, the counters, the open wall contact
 record (those before it are closed for good) and the dashpot constant p.cn (the one parameter
 a step changes: the wet contact model sets it per impact).
 """
 
 from orelift._jit import kernel
-from orelift.core.integrator import ST_N_EV, ST_TOUCHING, W_LOAD, W_STATE
+from orelift.core.borrowed import record_words
+from orelift.core.integrator import STEPPER, W_LOAD, W_STATE
+
+STEPPER_WORDS = STEPPER.itemsize // 8  # every field of the stepper's record is 8 bytes wide
 
 
 @kernel
-def snapshot_width(work, terms, hs, hist, st, counters, events):
+def snapshot_width(work, terms, hs, hist, counters, events):
     """Entries of a snapshot of the stepper with these arrays (one particle's)."""
     return (
         3 * work.shape[1]
         + terms.size
         + hs.shape[0]
         + hist.size
-        + st.shape[0]
+        + STEPPER_WORDS
         + counters.shape[0]
         + events.shape[1]
         + 1
@@ -42,7 +45,7 @@ def _swap(row, at, arr, save):
 def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
     """Save the stepper into ``row`` (``save``), or put it back from there; returns the entries
     used (``snapshot_width``)."""
-    at = _swap(row, 0, st, save)  # first: a restore reads the saved counts below from st
+    at = _swap(row, 0, record_words(st, STEPPER_WORDS), save)  # first: a restore reads st.n_ev below
     at = _swap(row, at, work[W_STATE], save)
     at = _swap(row, at, work[W_LOAD], save)
     at = _swap(row, at, k[0], save)
@@ -55,8 +58,8 @@ def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
         else:
             counters[c] = int(row[at + c])
     at += counters.shape[0]
-    if st[ST_TOUCHING] != 0.0:
-        _swap(row, at, events[int(st[ST_N_EV]) - 1], save)
+    if st.touching != 0:
+        _swap(row, at, events[st.n_ev - 1], save)
     at += events.shape[1]
     if save:
         row[at] = p.cn

@@ -24,7 +24,6 @@ import zarr
 
 from orelift import __version__
 from orelift.config import Case, ConfigError, from_toml, to_toml
-from orelift.core.integrator import ST_N_EV
 from orelift.result import restore_folder, write_atomic
 from orelift.swarm import stream
 from orelift.swarm.section import SectionFlow
@@ -60,7 +59,7 @@ def save_checkpoint(folder: Path, run: SwarmRun, case: Case, every: tuple[str, f
     ``resume_run`` starts again from; ``every``: how often it is written, for the resumed run)."""
     arrays = {name: getattr(run, name) for name in STATE_ARRAYS}
     arrays |= {f"flow_{i}": a for i, a in enumerate(run.flow)}
-    arrays["events"] = run.events[:, : int(run.st[:, ST_N_EV].max())]  # the records written
+    arrays["events"] = run.events[:, : int(run.st["n_ev"].max())]  # the records written
     arrays["pair_events"] = run.pair_events[:, : int(run.n_pair.max())]
     meta = {
         "orelift_version": __version__,

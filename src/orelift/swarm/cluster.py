@@ -24,13 +24,6 @@ from orelift.core.integrator import (
     C_RHS,
     C_STEPS,
     E_T_HERTZ,
-    ST_CODE,
-    ST_FLUID_AT_T,
-    ST_H,
-    ST_H_CONTACT,
-    ST_I_OUT,
-    ST_N_EV,
-    ST_TOUCHING,
     W_LOAD,
     W_STATE,
     advance,
@@ -242,7 +235,7 @@ class _Group(NamedTuple):
     """What a group's steps read and write besides their workspace: the members (global indices,
     ascending), their candidate pairs (rows of local indices), every particle's radius and
     parameters, the options and axis motion, the pair material and the section's length, and the
-    swarm's per-particle arrays: states, stepper rows, counters, wall and pair contact records
+    swarm's per-particle arrays: states, stepper records, counters, wall and pair contact records
     (with their counts and where the open ones begin), history modes and state, samples."""
 
     members: np.ndarray
@@ -376,9 +369,9 @@ def _gather(t0, grp, g):
         i = grp.members[m]
         yy[m * ns : (m + 1) * ns] = grp.work[i, W_STATE, :ns]
         g.masses[m] = accelerated_mass(grp.p_all[i], grp.o[0])
-        g.wall_open[m] = grp.st[i, ST_TOUCHING] != 0.0
+        g.wall_open[m] = grp.st[i].touching != 0
         g.wall_in[m] = overlap(t0, yy[m * ns : (m + 1) * ns], grp.p_all[i], grp.o[0], grp.motion)
-        h = min(h, grp.st[i, ST_H])
+        h = min(h, grp.st[i].h)
     base = n_m * ns
     for q in range(n_p):
         a, b = grp.pairs[q, 0], grp.pairs[q, 1]
@@ -494,7 +487,7 @@ def _step_error(t, grp, rtol, atol, g):
     err = 0.0
     for m in range(grp.members.shape[0]):
         i = grp.members[m]
-        sustained = g.wall_open[m] != 0 and not in_impact(grp.events[i, int(grp.st[i, ST_N_EV]) - 1], t)
+        sustained = g.wall_open[m] != 0 and not in_impact(grp.events[i, grp.st[i].n_ev - 1], t)
         err = max(
             err, stepper.error_norm(g.ystage, g.yy, g.ynew, m * ns, (m + 1) * ns, rtol, atol, sustained)
         )
@@ -511,7 +504,7 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
         if g.wall_open[m]:
             contact = True
             i = grp.members[m]
-            ev = grp.events[i, int(grp.st[i, ST_N_EV]) - 1]
+            ev = grp.events[i, grp.st[i].n_ev - 1]
             if in_impact(ev, t):
                 h = min(h, ev[E_T_HERTZ] / n_steps_contact)
     for q in range(grp.pairs.shape[0]):
@@ -618,7 +611,7 @@ def _record_steps(t, h_step, theta_cut, grp, g):
                 t + h_step, g.ynew[m * ns : (m + 1) * ns], grp.p_all[i], grp.o[0], grp.motion
             )
         if g.wall_open[m]:
-            ev = grp.events[i, int(grp.st[i, ST_N_EV]) - 1]
+            ev = grp.events[i, grp.st[i].n_ev - 1]
             record_step(ev, h_step, g.wall_end[m], grp.work[i, W_LOAD, 6:9], in_impact(ev, t))
             grp.counters[i, C_CONTACT_STEPS] += 1
             if g.wall_end[m] > grp.o[0].max_overlap * grp.p_all[i].dp:
@@ -647,16 +640,14 @@ def _event(kind, idx, t, h, grp, n_steps_contact, g):
         i = grp.members[idx]
         ym = g.ynew[idx * ns : (idx + 1) * ns]
         if g.wall_open[idx] == 0:
-            n_ev = int(grp.st[i, ST_N_EV])
+            n_ev = grp.st[i].n_ev
             if n_ev >= grp.events.shape[1]:
                 return h, status.EVENT_OVERFLOW
             h_next = open_record(grp.events[i, n_ev], t, ym, grp.p_all[i], grp.o[0], grp.motion)  # t_c/N
-            grp.st[i, ST_N_EV] = n_ev + 1
+            grp.st[i].n_ev = n_ev + 1
             g.wall_open[idx] = 1
         else:
-            close_record(
-                grp.events[i, int(grp.st[i, ST_N_EV]) - 1], t, ym, grp.p_all[i], grp.o[0], grp.motion
-            )
+            close_record(grp.events[i, grp.st[i].n_ev - 1], t, ym, grp.p_all[i], grp.o[0], grp.motion)
             g.wall_open[idx] = 0
         ym[6:9] = 0.0  # the tangential displacement is reset at contact start and end
         return h_next, status.OK
@@ -760,11 +751,11 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
         i = grp.members[m]
         grp.work[i, W_STATE, :ns] = g.yy[m * ns : (m + 1) * ns]
         row = grp.st[i]
-        n_ev, h_contact = int(row[ST_N_EV]), row[ST_H_CONTACT]
+        n_ev, h_contact = row.n_ev, row.h_contact
         if g.wall_open[m]:
             h_contact = grp.events[i, n_ev - 1, E_T_HERTZ] / n_steps_contact
         touching = g.wall_open[m] != 0
-        row_code = code if code != status.OK else int(row[ST_CODE])
+        row_code = code if code != status.OK else row.code
         store(
             row,
             t,
@@ -775,7 +766,7 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
             n_ev,
             i_out,
             g.wall_in[m],
-            row[ST_FLUID_AT_T] != 0.0,
+            row.fluid_at_t != 0,
             row_code,
         )
 
@@ -785,7 +776,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
     t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. In
     ``swarm`` (``orelift.swarm.state.Swarm``) each member's state is ``work[i, 0]`` (in, and
-    out), its stepper row ``st[i]`` is read for its
+    out), its stepper record ``st[i]`` is read for its
     open wall contact and left ready for ``orelift.core.integrator.advance``, its history
     (``hs[i]``, modes ``hist[i]``) committed on every accepted step. The steps are the core's
     (``orelift.core.stepper``): every contact's start and end is located on the dense output and
@@ -821,7 +812,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     _group_rhs(t, g.yy, g.k[0], grp, g, True)
     _start_loads(grp, g, True)
     hold_option, history = o.hold_fluid == 1, o.history != 0
-    i_out = int(st[members[0], ST_I_OUT])
+    i_out = st[members[0]].i_out
     accepted = 0
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
     released[:] = False
@@ -959,7 +950,7 @@ def own_stepper_advance(t_stop, i, swarm):
         t_stop, s.p_all[i], s.o[0], s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
         s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
     )  # fmt: skip
-    return int(s.st[i, ST_CODE])
+    return s.st[i].code
 
 
 @kernel

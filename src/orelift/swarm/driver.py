@@ -21,9 +21,6 @@ from orelift.core.dispersion import next_interval, refresh, walk_start
 from orelift.core.geometry import axis, wall
 from orelift.core.integrator import (
     C_STEPS,
-    ST_IN_PHASE,
-    ST_SOFT,
-    ST_T,
     W_STATE,
     interval_slack,
     start,
@@ -127,7 +124,7 @@ def wall_rebound(t, dt, y, st_row, p, o, motion):
     where it is in contact or may reach the wall within dt; else 0."""
     delta, _, _, _, vwx, vwy, vwz = wall(t, y, p, o, motion)
     speed = math.sqrt((y[3] - vwx) ** 2 + (y[4] - vwy) ** 2 + (y[5] - vwz) ** 2)
-    if st_row[ST_IN_PHASE] != 0.0 or delta > -dt * speed:
+    if st_row.in_phase != 0 or delta > -dt * speed:
         return 2.0 * speed
     return 0.0
 
@@ -148,7 +145,7 @@ def relative_speed_bound(t, dt, swarm, pos):
     for i in range(n):
         for c in range(3):
             mean_v[c] += work[i, W_STATE, 3 + c] / n
-        if st[i, ST_IN_PHASE] == 0.0:
+        if st[i].in_phase == 0:
             n_free += 1
             for c in range(3):
                 mean_a[c] += k[i, 0, 3 + c]
@@ -160,7 +157,7 @@ def relative_speed_bound(t, dt, swarm, pos):
         xc, yc, vcx, vcy, _, _ = axis(t, y[2], motion)
         pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
         speed = math.sqrt((y[3] - mean_v[0]) ** 2 + (y[4] - mean_v[1]) ** 2 + (y[5] - mean_v[2]) ** 2)
-        if st[i, ST_IN_PHASE] == 0.0:
+        if st[i].in_phase == 0:
             speed += dt * math.sqrt(
                 (k[i, 0, 3] - mean_a[0]) ** 2 + (k[i, 0, 4] - mean_a[1]) ** 2 + (k[i, 0, 5] - mean_a[2]) ** 2
             )
@@ -214,7 +211,7 @@ def reachable_pairs(pairs, t, dt, swarm):
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
         da = 0.0
-        if st[i, ST_IN_PHASE] == 0.0 and st[j, ST_IN_PHASE] == 0.0:
+        if st[i].in_phase == 0 and st[j].in_phase == 0:
             da = math.sqrt(
                 (k[i, 0, 3] - k[j, 0, 3]) ** 2
                 + (k[i, 0, 4] - k[j, 0, 4]) ** 2
@@ -241,7 +238,7 @@ def group_costs(first, order, group, pairs, touching, st):
     for g in range(n_groups):
         size = first[g + 1] - first[g]
         for r in range(first[g], first[g + 1]):
-            if st[order[r], ST_IN_PHASE] != 0.0:
+            if st[order[r]].in_phase != 0:
                 in_contact[g] = True
         cost[g] = size * (CONTACT_COST if in_contact[g] else (GROUP_COST if size > 1 else 1.0))
     return cost
@@ -594,7 +591,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         if walking and t_walk - t_next <= 1e-12 * t_walk:  # the macro step ends the walk's interval
             t_next = min(t_walk, t_end)
         if lone_walker:  # its interval ends at a step's end, as the single particle's does
-            swarm.st[0, ST_SOFT] = interval_slack(t, t_next, t_end)
+            swarm.st[0].soft = interval_slack(t, t_next, t_end)
         pair_first_saved = pair_rows_first(swarm.open_from, swarm.n_pair_events)
         pair_saved = np.empty((pair_first_saved[n], swarm.pair_events.shape[2]))
         save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone)
@@ -615,7 +612,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         _tally(grouping, codes, swarm.counters, steps_before, alone, missed, redone, diagnostics)
         t = t_next
         if lone_walker:
-            t = swarm.st[0, ST_T]
+            t = swarm.st[0].t
             t_walk = min(t_walk, t)
         fresh = False  # the particles' values in p_all changed: their first stages afresh
         if n > 1 and (t >= t_end or (t >= t_voidage and section_held)):

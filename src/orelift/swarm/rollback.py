@@ -10,7 +10,6 @@ and those records from the first one still open on.
 import numpy as np
 
 from orelift._jit import kernel
-from orelift.core.integrator import ST_I_OUT
 from orelift.core.snapshot import exchange
 from orelift.core.snapshot import snapshot_width as stepper_width
 
@@ -19,7 +18,7 @@ from orelift.core.snapshot import snapshot_width as stepper_width
 def snapshot_width(swarm):
     """Entries of one particle's saved row (the pair records are kept apart)."""
     s = swarm
-    return stepper_width(s.work[0], s.terms[0], s.hs[0], s.hist[0], s.st[0], s.counters[0], s.events[0]) + 1
+    return stepper_width(s.work[0], s.terms[0], s.hs[0], s.hist[0], s.counters[0], s.events[0]) + 1
 
 
 @kernel
@@ -68,8 +67,8 @@ def save(i, row, pair_rows, pair_first, swarm):
 @kernel
 def restore(i, row, pair_rows, pair_first, swarm):
     """Put particle i back as ``save`` kept it; the samples it wrote since are cleared."""
-    i_out = int(swarm.st[i, ST_I_OUT])
+    i_out = swarm.st[i].i_out
     _exchange(i, row, False, swarm)
-    swarm.samples[i, int(swarm.st[i, ST_I_OUT]) : i_out] = np.nan
+    swarm.samples[i, swarm.st[i].i_out : i_out] = np.nan
     for r in range(pair_first[i + 1] - pair_first[i]):
         swarm.pair_events[i, swarm.open_from[i] + r] = pair_rows[pair_first[i] + r]

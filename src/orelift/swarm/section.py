@@ -29,7 +29,6 @@ import numpy as np
 from orelift._jit import kernel
 from orelift.core.contact_record import R_IMPULSE, R_T_END
 from orelift.core.dispersion import DISPERSION_PIPE
-from orelift.core.integrator import ST_N_EV
 from orelift.swarm.cluster import PE_J
 
 # the smallest voidage the drag correction and the continuity are evaluated at (Di Felice's data
@@ -112,7 +111,7 @@ def contact_impulses(events, st, pair_events, n_pair_events, counted, held, tota
         total[i] = held[i, H_CLOSED]
         wall[i] = held[i, H_WALL_CLOSED]
     for i in range(n):
-        for r in range(counted[i, 0], int(st[i, ST_N_EV])):
+        for r in range(counted[i, 0], st[i].n_ev):
             ev = events[i, r]
             total[i] += ev[R_IMPULSE + 2]
             wall[i] += ev[R_IMPULSE + 2]

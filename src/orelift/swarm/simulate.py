@@ -18,7 +18,7 @@ from orelift.config import Case
 from orelift.core import status
 from orelift.core.dispersion import N_WALK
 from orelift.core.dopri import N_STAGES
-from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_ST, N_WORK, ST_I_OUT, ST_N_EV
+from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_WORK, STEPPER
 from orelift.core.params import (
     GRAVITY,
     N_SAMPLE,
@@ -219,7 +219,7 @@ class SwarmRun:
             k=np.zeros((n, N_STAGES, y0.shape[1])),
             terms=np.zeros((n, N_TERMS, 3)),
             hs=np.zeros((n, N_HS)),
-            st=np.zeros((n, N_ST)),
+            st=np.zeros(n, dtype=STEPPER),
             diagnostics=np.zeros(N_DIAGNOSTICS, dtype=np.int64),
             hist=np.tile(history_table(case), (n, 1, 1)),  # each particle's own history modes
             clock=np.array([0.0, macro, 0.0, np.inf]),
@@ -252,7 +252,7 @@ class SwarmRun:
     @property
     def samples_done(self) -> int:
         """How many output times every particle has been sampled at."""
-        return self.base + int(self.st[:, ST_I_OUT].min())
+        return self.base + int(self.st["i_out"].min())
 
     @property
     def t_window(self) -> np.ndarray:
@@ -269,14 +269,14 @@ class SwarmRun:
     @property
     def filled(self) -> float:
         """The largest share of its room that the samples or a particle's contact records fill."""
-        wall = self.st[:, ST_N_EV].max() / self.events.shape[1]
+        wall = self.st["n_ev"].max() / self.events.shape[1]
         pair = self.n_pair.max() / self.pair_events.shape[1]
         return max((self.samples_done - self.base) / self.samples.shape[1], wall, pair)
 
     @property
     def contacts(self) -> int:
         """The wall and pair contact records so far (held, and in the store)."""
-        return int(self.st[:, ST_N_EV].sum() + self.n_pair.sum()) + sum(self.written)
+        return int(self.st["n_ev"].sum() + self.n_pair.sum()) + sum(self.written)
 
     def shift(self, rows: int) -> None:
         """Drop the first ``rows`` samples (in the store now), and the coupled section's series
@@ -285,7 +285,7 @@ class SwarmRun:
             return
         self.samples[:] = np.roll(self.samples, -rows, axis=1)
         self.samples[:, -rows:] = np.nan
-        self.st[:, ST_I_OUT] -= rows
+        self.st["i_out"] -= rows
         if self.case.flow.control != "velocity":
             series, sums = self.flow.series, self.flow.sums
             series[:] = np.roll(series, -rows, axis=0)
@@ -356,7 +356,7 @@ class SwarmRun:
             self.events, self.pair_events = doubled(self.events, 0.0), doubled(self.pair_events, np.nan)
         self.code = int(code)
         self.wall += time.perf_counter() - w0
-        if self.pause_limit < np.inf and self.st[:, ST_I_OUT].max() >= len(window):
+        if self.pause_limit < np.inf and self.st["i_out"].max() >= len(window):
             raise RuntimeError(f"the swarm's samples overran their {len(window)} rows at t = {self.t}")
 
     def finish(self) -> SwarmResult:
@@ -367,7 +367,7 @@ class SwarmRun:
         done = self.samples_done
         ds = build_swarm_dataset(self.case, self.cases, self.t_out[:done], self.samples[:, :done])
         n = len(self.cases)
-        walls = [self.events[i, : int(self.st[i, ST_N_EV])] for i in range(n)]
+        walls = [self.events[i, : self.st[i]["n_ev"]] for i in range(n)]
         pairs = np.concatenate([self.pair_events[i, : self.n_pair[i]] for i in range(n)])
         return finish_swarm(
             self.case,

@@ -12,7 +12,7 @@ import numpy as np
 class Swarm(NamedTuple):
     """Every particle's stepper (row i of each per-particle array is particle i's, as in
     ``orelift.core.integrator.integrate``): radius, parameters, working state, stages, force
-    terms, history state and modes, stepper row (``ST_*``), counters, wall contact records and
+    terms, history state and modes, stepper record (``orelift.core.integrator.STEPPER``), counters, wall contact records and
     samples; the pair contact records (``pair_events[i]``: those of i with a partner of higher
     index), their counts and where the open ones begin; and what all particles share: the
     options, the axis motion, the output times, the pair material and the section's length.

@@ -28,7 +28,6 @@ import zarr
 from orelift import __version__
 from orelift.core import contact_record as cr
 from orelift.core import status
-from orelift.core.integrator import ST_N_EV
 from orelift.core.params import N_SAMPLE, S_SPIN, riser_motion
 from orelift.result import motion_provenance, replace_folder
 from orelift.swarm.result import (
@@ -140,7 +139,7 @@ def closed_records(run, final: bool) -> tuple[tuple[np.ndarray, np.ndarray], tup
     pair: list[np.ndarray] = []
     owners: tuple[list[np.ndarray], list[np.ndarray]] = ([], [])
     for i in range(len(run.cases)):
-        n_ev, n_pair = int(run.st[i, ST_N_EV]), int(run.n_pair[i])
+        n_ev, n_pair = int(run.st[i]["n_ev"]), int(run.n_pair[i])
         wall_to, pair_to = n_ev, n_pair
         if not final:
             still_open = np.flatnonzero(np.isnan(run.pair_events[i, :n_pair, cr.R_T_END]))
@@ -152,7 +151,7 @@ def closed_records(run, final: bool) -> tuple[tuple[np.ndarray, np.ndarray], tup
         pair.append(taken(run.pair_events[i], pair_to, n_pair))
         owners[0].append(np.full(wall_to, i))
         owners[1].append(np.full(pair_to, i))
-        run.st[i, ST_N_EV] -= wall_to
+        run.st[i]["n_ev"] -= wall_to
         run.n_pair[i] -= pair_to
         if coupled:
             counted[i] -= (wall_to, pair_to)
