@@ -10,9 +10,11 @@ import xarray as xr
 import zarr
 
 from orelift.config import ConfigError, load_case
-from orelift.core.contact_record import R_T_END, R_T_START
+from orelift.core.contact_record import as_records
+from orelift.core.integrator import WALL_RECORD
 from orelift.stores import open_result
 from orelift.swarm import checkpoint
+from orelift.swarm.cluster import PAIR_RECORD
 from orelift.swarm.simulate import SwarmRun, simulate_swarm
 
 COLLIDING = {  # wall and pair contacts in one period
@@ -160,8 +162,9 @@ def test_the_interrupted_store_is_a_swarm_store(tmp_path, uninterrupted):
         records = zarr.open_group(tmp_path / "swarm.zarr", mode="r")[group]
         n = summary[f"{group[:4]}_records_written"]
         assert 0 < n == records["particle"].shape[0] < len(table)
-        starts = records["records"][:, R_T_START]
-        assert np.isfinite(records["records"][:, R_T_END]).all()  # closed
+        rows = as_records(records["records"][:], WALL_RECORD if group == "wall_records" else PAIR_RECORD)
+        starts = rows["t_start"]
+        assert np.isfinite(rows["t_end"]).all()  # closed
         holder = table.set_index("t_start")[column]  # each a contact of the run, by its start
         assert np.array_equal(holder.loc[starts].to_numpy(), records["particle"][:])
 

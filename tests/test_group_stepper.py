@@ -8,25 +8,21 @@ import numpy as np
 import pytest
 
 from orelift.config import load_case
+from orelift.core.contact_record import as_rows
 from orelift.core.dopri import N_STAGES
 from orelift.core.integrator import (
     C_STEPS,
-    E_H_MAX,
-    E_IMPULSE,
-    E_MAX_OVERLAP,
-    E_STEPS,
-    E_VN_OUT,
     N_COUNTERS,
-    N_EVENT_FIELDS,
     N_WORK,
     STEPPER,
+    WALL_RECORD,
     advance,
     start,
 )
 from orelift.core.params import N_SAMPLE, N_TERMS, S_HISTORY
 from orelift.physics.history import N_HS
 from orelift.simulate import history_table, output_times
-from orelift.swarm.cluster import N_PAIR_FIELDS, advance_cluster
+from orelift.swarm.cluster import PAIR_RECORD, advance_cluster
 from orelift.swarm.pair import pair_material
 from orelift.swarm.simulate import prepare_particles
 from orelift.swarm.state import Swarm
@@ -45,7 +41,7 @@ def _steppers(case, positions):
     n, ns = y0.shape
     s = {
         "samples": np.full((n, len(t_out), N_SAMPLE), np.nan),
-        "events": np.empty((n, 20, N_EVENT_FIELDS)),
+        "events": np.empty((n, 20), dtype=WALL_RECORD),
         "counters": np.zeros((n, N_COUNTERS), dtype=np.int64),
         "work": np.zeros((n, N_WORK, ns)),
         "k": np.zeros((n, N_STAGES, ns)),
@@ -95,7 +91,7 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
         counters=group["counters"],
         events=group["events"],
         samples=group["samples"],
-        pair_events=np.full((2, 4, N_PAIR_FIELDS), np.nan),
+        pair_events=np.full((2, 4), np.nan, dtype=PAIR_RECORD),
         n_pair_events=np.zeros(2, dtype=np.int64),
         open_from=np.zeros(2, dtype=np.int64),
         o=np.array([o]),  # the options record, held once (state.Swarm)
@@ -111,11 +107,11 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
     n_ev = int(alone["st"][0]["n_ev"])
     assert n_ev == 1 and int(group["st"][0]["n_ev"]) == 1 and int(group["st"][1]["n_ev"]) == 1
     got, ref = group["events"][0, 0], alone["events"][0, 0]
-    for field in (E_VN_OUT, E_MAX_OVERLAP, E_H_MAX, E_STEPS):
+    for field in ("vn_out", "max_overlap", "h_max", "steps"):
         assert got[field] == ref[field]
-    assert ref[E_H_MAX] > 0.0 and ref[E_STEPS] > 50
-    np.testing.assert_array_equal(got[E_IMPULSE : E_IMPULSE + 3], ref[E_IMPULSE : E_IMPULSE + 3])
-    np.testing.assert_array_equal(group["events"][0, 0], alone["events"][0, 0])
+    assert ref["h_max"] > 0.0 and ref["steps"] > 50
+    np.testing.assert_array_equal(got["impulse"], ref["impulse"])
+    np.testing.assert_array_equal(as_rows(group["events"][0, :1]), as_rows(alone["events"][0, :1]))
     np.testing.assert_array_equal(group["work"][0, 0], alone["work"][0, 0])
     np.testing.assert_array_equal(group["samples"][0], alone["samples"][0])
     assert group["counters"][0, C_STEPS] == alone["counters"][0, C_STEPS]

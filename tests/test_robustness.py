@@ -60,7 +60,7 @@ def test_not_settled_is_a_status_not_an_average():
 
 
 def test_non_finite_state_stops_with_status():
-    from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, integrate
+    from orelift.core.integrator import N_COUNTERS, WALL_RECORD, integrate
     from orelift.core.params import N_SAMPLE, N_STATE, initial_state, pack
 
     case = load_case(None, {"run.periods": 2, "run.averaging_periods": 1})
@@ -75,7 +75,7 @@ def test_non_finite_state_stops_with_status():
         motion,
         np.linspace(0, 2, 10),
         samples,
-        np.empty((10, N_EVENT_FIELDS)),
+        np.empty(10, dtype=WALL_RECORD),
         np.zeros(N_COUNTERS, dtype=np.int64),
         np.zeros((0, 5)),
         np.zeros(N_STATE),
@@ -276,7 +276,7 @@ def test_validate_refuses_to_overwrite(tmp_path):
 
 
 def test_event_buffer_overflow_is_a_status():
-    from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, integrate
+    from orelift.core.integrator import N_COUNTERS, WALL_RECORD, integrate
     from orelift.core.params import N_SAMPLE, N_STATE, initial_state, pack
 
     case = load_case(None, {"riser.motion.frequency": 1.5})
@@ -289,7 +289,7 @@ def test_event_buffer_overflow_is_a_status():
         motion,
         np.linspace(0, 1, 5),
         np.full((5, N_SAMPLE), np.nan),
-        np.empty((2, N_EVENT_FIELDS)),
+        np.empty(2, dtype=WALL_RECORD),
         np.zeros(N_COUNTERS, dtype=np.int64),
         np.zeros((0, 5)),
         np.zeros(N_STATE),

@@ -23,11 +23,7 @@ import numpy as np
 from orelift.analysis.metrics import Series, compute_metrics
 from orelift.config import Case, load_case, make_case
 from orelift.core.integrator import (
-    E_T_END,
-    E_T_START,
-    E_Y_END,
-    E_Y_START,
-    N_EVENT_FIELDS,
+    WALL_RECORD,
     _normal_tangential,
     hertz_step,
 )
@@ -104,13 +100,13 @@ def metrics_of(case: Case, t_out: np.ndarray, states: np.ndarray, contacts: list
     """The metrics (30)-(34) of a sampled trajectory, by ``orelift.analysis.metrics`` on the same
     series ``orelift.simulate.finish`` builds: the samples plus the exact states at each contact
     start and end."""
-    events = np.full((len(contacts), N_EVENT_FIELDS), np.nan)
+    events = np.full(len(contacts), np.nan, dtype=WALL_RECORD)
     for i, (ts, ys, te, ye) in enumerate(contacts):
-        events[i, E_T_START] = ts
-        events[i, E_Y_START : E_Y_START + 6] = ys[:6]
+        events["t_start"][i] = ts
+        events["y_start"][i] = ys[:6]
         if te is not None:
-            events[i, E_T_END] = te
-            events[i, E_Y_END : E_Y_END + 6] = ye[:6]
+            events["t_end"][i] = te
+            events["y_end"][i] = ye[:6]
     samples = np.zeros((len(t_out), N_SAMPLE))
     samples[:, :N_STATE] = states
     t, st = merge_contact_states(t_out, samples, events)
@@ -121,7 +117,7 @@ def metrics_of(case: Case, t_out: np.ndarray, states: np.ndarray, contacts: list
     mot = case.riser.motion
     metrics, _ = compute_metrics(
         series,
-        events[:, E_T_START],
+        events["t_start"],
         case.duration,
         case.period,
         case.run.averaging_periods,

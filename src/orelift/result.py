@@ -18,7 +18,6 @@ import xarray as xr
 from orelift import __version__
 from orelift.analysis.regime import Regime
 from orelift.config import Case, to_toml
-from orelift.core import integrator as ig
 from orelift.core.contact_record import SUSTAINED_CONTACT
 from orelift.core.params import S_SPIN, TERMS, riser_motion
 from orelift.core.rhs import force_history
@@ -26,22 +25,22 @@ from orelift.core.status import EXPLANATIONS
 from orelift.physics.rotation import SPHERE_INERTIA
 
 EVENT_COLUMNS = {
-    # name: (event field, units, description)
-    "t_start": (ig.E_T_START, "s", "contact start"),
-    "t_end": (ig.E_T_END, "s", "contact end (NaN while still in contact)"),
-    "impact_normal_speed": (ig.E_VN_IN, "m/s", "normal approach speed relative to the wall"),
-    "impact_tangential_speed": (ig.E_VT_IN, "m/s", "tangential speed relative to the wall at impact"),
-    "rebound_normal_speed": (ig.E_VN_OUT, "m/s", "normal separation speed at contact end"),
-    "rebound_tangential_speed": (ig.E_VT_OUT, "m/s", "tangential speed at contact end"),
-    "max_overlap": (ig.E_MAX_OVERLAP, "m", "largest overlap delta_n (eq. 20) at step ends"),
-    "hertz_time": (ig.E_T_HERTZ, "s", "elastic Hertz contact time at the impact speed"),
-    "steps": (ig.E_STEPS, "1", "integration steps taken in contact"),
+    # name: (field of the wall record, units, description)
+    "t_start": ("t_start", "s", "contact start"),
+    "t_end": ("t_end", "s", "contact end (NaN while still in contact)"),
+    "impact_normal_speed": ("vn_in", "m/s", "normal approach speed relative to the wall"),
+    "impact_tangential_speed": ("vt_in", "m/s", "tangential speed relative to the wall at impact"),
+    "rebound_normal_speed": ("vn_out", "m/s", "normal separation speed at contact end"),
+    "rebound_tangential_speed": ("vt_out", "m/s", "tangential speed at contact end"),
+    "max_overlap": ("max_overlap", "m", "largest overlap delta_n (eq. 20) at step ends"),
+    "hertz_time": ("t_hertz", "s", "elastic Hertz contact time at the impact speed"),
+    "steps": ("steps", "1", "integration steps taken in contact"),
     "max_step": (
-        ig.E_H_MAX,
+        "h_max",
         "s",
         f"largest integration step taken in the impact (its first {SUSTAINED_CONTACT:g} t_c)",
     ),
-    "restitution": (ig.E_RESTITUTION, "1", "restitution the dashpot was set for at this impact"),
+    "restitution": ("restitution", "1", "restitution the dashpot was set for at this impact"),
 }
 STEP_GUARD = 50  # a contact step above t_c / 50 is reported (LIGGGHTS' fix check/timestep/gran)
 WALL_LOAD_COLUMNS = {
@@ -73,24 +72,24 @@ def wall_load(case: Case, events: np.ndarray) -> dict[str, np.ndarray]:
     """Per contact: where it hits, at what angle, the contact impulse split along the wall normal
     (outward, from the axis through the contact point; -z on the plane wall) and the wall, and the
     particle's kinetic energy relative to the wall (particle mass: the added mass is the fluid's)."""
-    x, y, z = (events[:, ig.E_Y_START + i] for i in range(3))
+    x, y, z = (events["y_start"][:, i] for i in range(3))
     if case.domain == "plane_wall":
         nx, ny, nz = np.zeros_like(x), np.zeros_like(x), -np.ones_like(x)
         theta = np.full_like(x, np.nan)
     else:
-        xc, yc, *_ = riser_motion(case, events[:, ig.E_T_START], z)
+        xc, yc, *_ = riser_motion(case, events["t_start"], z)
         dx, dy = x - xc, y - yc
         r = np.hypot(dx, dy)
         nx, ny, nz = dx / r, dy / r, np.zeros_like(x)
         theta = np.degrees(np.arctan2(dy, dx))
-    jx, jy, jz = (events[:, ig.E_IMPULSE + i] for i in range(3))
+    jx, jy, jz = (events["impulse"][:, i] for i in range(3))
     jn = -(jx * nx + jy * ny + jz * nz)  # the wall pushes the particle inwards
     jt = np.sqrt(np.maximum(jx * jx + jy * jy + jz * jz - jn * jn, 0.0))
     m = case.particle.density * math.pi * case.particle.diameter**3 / 6
-    vn_in, vt_in = events[:, ig.E_VN_IN], events[:, ig.E_VT_IN]
-    vn_out, vt_out = events[:, ig.E_VN_OUT], events[:, ig.E_VT_OUT]
-    spin_in = np.linalg.norm(events[:, ig.E_W_START : ig.E_W_START + 3], axis=1)
-    spin_out = np.linalg.norm(events[:, ig.E_W_END : ig.E_W_END + 3], axis=1)
+    vn_in, vt_in = events["vn_in"], events["vt_in"]
+    vn_out, vt_out = events["vn_out"], events["vt_out"]
+    spin_in = np.linalg.norm(events["w_start"], axis=1)
+    spin_out = np.linalg.norm(events["w_end"], axis=1)
     spin_lost = 0.5 * SPHERE_INERTIA * m * case.particle.diameter**2 * (spin_in**2 - spin_out**2)
     return {
         "theta": theta,
@@ -110,7 +109,7 @@ def wall_load(case: Case, events: np.ndarray) -> dict[str, np.ndarray]:
 def event_columns(case: Case, events: np.ndarray) -> dict[str, np.ndarray]:
     """The columns of ``events_table``: one value per wall contact, with its phase in the riser
     period, its duration and its load on the wall (``wall_load``)."""
-    cols = {name: events[:, col] for name, (col, _, _) in EVENT_COLUMNS.items()}
+    cols = {name: events[at] for name, (at, _, _) in EVENT_COLUMNS.items()}
     cols["phase"] = np.mod(case.frequency * cols["t_start"] + case.phase0 / (2 * math.pi), 1.0)
     cols["duration"] = cols["t_end"] - cols["t_start"]
     cols["steps"] = cols["steps"].astype(int)
@@ -156,8 +155,8 @@ def contact_dashpot(t, events):
     """Per sample, the dashpot constant of the contact it lies in (NaN outside contacts)."""
     dashpot = np.full(len(t), np.nan)
     for ev in events:
-        end = ev[ig.E_T_END] if np.isfinite(ev[ig.E_T_END]) else np.inf
-        dashpot[(t > ev[ig.E_T_START]) & (t < end)] = ev[ig.E_DASHPOT]
+        end = ev["t_end"] if np.isfinite(ev["t_end"]) else np.inf
+        dashpot[(t > ev["t_start"]) & (t < end)] = ev["dashpot"]
     return dashpot
 
 

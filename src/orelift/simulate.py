@@ -19,14 +19,8 @@ from orelift.analysis.wear import wall_wear
 from orelift.config import Case
 from orelift.core import status
 from orelift.core.integrator import (
-    E_T_END,
-    E_T_START,
-    E_W_END,
-    E_W_START,
-    E_Y_END,
-    E_Y_START,
     N_COUNTERS,
-    N_EVENT_FIELDS,
+    WALL_RECORD,
     integrate,
 )
 from orelift.core.params import N_SAMPLE, S_HISTORY, S_SPIN, history_table, initial_state, pack, riser_motion
@@ -105,11 +99,11 @@ def merge_contact_states(t, samples, events):
     t_min = t[0] if len(t) else 0.0
     times, states = [], []
     spins = []
-    for col_t, col_y, col_w in ((E_T_START, E_Y_START, E_W_START), (E_T_END, E_Y_END, E_W_END)):
-        keep = np.isfinite(events[:, col_t]) & (events[:, col_t] >= t_min)
-        times.append(events[keep, col_t])
-        states.append(events[keep, col_y : col_y + 6])
-        spins.append(np.nan_to_num(events[keep, col_w : col_w + 3]))  # zero without rotation
+    for at_t, at_y, at_w in (("t_start", "y_start", "w_start"), ("t_end", "y_end", "w_end")):
+        keep = np.isfinite(events[at_t]) & (events[at_t] >= t_min)
+        times.append(events[at_t][keep])
+        states.append(events[at_y][keep])
+        spins.append(np.nan_to_num(events[at_w][keep]))  # zero without rotation
     extra_t = np.concatenate(times)
     if not len(extra_t):
         return t, samples
@@ -177,7 +171,7 @@ def finish(
         )
         metrics, drift = compute_metrics(
             series,
-            events[:, E_T_START],
+            events["t_start"],
             prep.t_end,
             case.period,
             case.averaging_periods,
@@ -298,7 +292,7 @@ def simulate(case: Case, backend: str = "compiled") -> Result:
     w0 = time.perf_counter()
     while True:  # a run is deterministic: the rerun with more room is the run that had it
         samples = np.full((len(prep.t_out), N_SAMPLE), np.nan)
-        events = np.empty((capacity, N_EVENT_FIELDS))
+        events = np.empty(capacity, dtype=WALL_RECORD)
         counters = np.zeros(N_COUNTERS, dtype=np.int64)
         y_final = np.zeros(len(prep.y0))
         code, n_ev, t_final = run(
@@ -355,7 +349,7 @@ def _run_batch(preps: list[Prepared], window_only: bool, capacity: int = 0) -> l
     for i, pr in enumerate(preps):
         t_out[i, : len(pr.t_out)] = pr.t_out
     samples = np.full((n, n_out, N_SAMPLE), np.nan)
-    events = np.empty((n, cap, N_EVENT_FIELDS))
+    events = np.empty((n, cap), dtype=WALL_RECORD)
     n_modes = max(len(pr.hist) for pr in preps)
     hist = np.zeros((n, n_modes, 5))  # zero-weight padding
     for i, pr in enumerate(preps):

@@ -35,9 +35,19 @@ def _record_pointer(typingctx, record):
     return types.CPointer(types.float64)(record), codegen
 
 
+@intrinsic
+def _record_words(typingctx, record):
+    words = record.size // 8
+
+    def codegen(context, builder, signature, args):
+        return context.get_constant(types.intp, words)
+
+    return types.intp(record), codegen
+
+
 @kernel(inline="always")
-def record_words(record, n):
-    """The n 8-byte fields of ``record`` as a float64 view, to copy the record whole: an integer
-    field's bits travel unchanged (a copy does no arithmetic). Not reference counted (see the
-    module note)."""
-    return carray(_record_pointer(record), n)
+def record_words(record):
+    """The 8-byte fields of ``record`` as a float64 view, to copy or fill the record whole (an
+    integer field's bits travel unchanged: a copy does no arithmetic). Not reference counted
+    (see the module note)."""
+    return carray(_record_pointer(record), _record_words(record))

@@ -53,28 +53,17 @@ from orelift.physics.history import HS_G, HS_W, HS_W0, N_HS, commit
 from orelift.physics.restitution import damping_for, wet_restitution
 
 # the wall contact record: the shared fields (``orelift.core.contact_record``), then the wall's own
-E_T_START, E_T_END, E_VN_IN, E_VT_IN, E_VN_OUT, E_VT_OUT = (
-    cr.R_T_START,
-    cr.R_T_END,
-    cr.R_VN_IN,
-    cr.R_VT_IN,
-    cr.R_VN_OUT,
-    cr.R_VT_OUT,
+WALL_RECORD = np.dtype(
+    cr.RECORD_FIELDS
+    + [
+        ("y_start", np.float64, (6,)),  # position and velocity at contact start
+        ("y_end", np.float64, (6,)),  # at contact end
+        ("restitution", np.float64),  # the restitution the dashpot was set for (wet model: per impact)
+        ("dashpot", np.float64),  # the dashpot constant C_n used through this contact
+        ("w_start", np.float64, (3,)),  # angular velocity at contact start (NaN without rotation)
+        ("w_end", np.float64, (3,)),  # at contact end
+    ]
 )
-E_MAX_OVERLAP, E_T_HERTZ, E_STEPS, E_H_MAX, E_IMPULSE = (
-    cr.R_MAX_OVERLAP,
-    cr.R_T_HERTZ,
-    cr.R_STEPS,
-    cr.R_H_MAX,
-    cr.R_IMPULSE,
-)
-E_Y_START = cr.N_RECORD  # 6 entries: position and velocity at contact start
-E_Y_END = E_Y_START + 6  # 6 entries at contact end
-E_RESTITUTION = E_Y_END + 6  # restitution the dashpot was set for at this impact (wet model: per impact)
-E_DASHPOT = E_RESTITUTION + 1  # the dashpot constant C_n used through this contact
-E_W_START = E_DASHPOT + 1  # 3 entries: angular velocity at contact start (NaN without rotation)
-E_W_END = E_W_START + 3  # 3 entries at contact end
-N_EVENT_FIELDS = E_W_END + 3
 
 # the rows of a stepper's working array ``work``: the state, the trial state, the stage state (then
 # the error estimate), a dense-output buffer, a scratch derivative, the contact load of the step
@@ -198,15 +187,15 @@ def open_record(ev, ts, ys, p, o, motion):
     vn, vt = _normal_tangential(ts, ys, p, o, motion)
     tc, h_contact = hertz_step(p, o, vn)
     record_open(ev, ts, vn, vt, tc)
-    ev[E_RESTITUTION] = p.e_dry
+    ev.restitution = p.e_dry
     if o.wet:
         st = p.rho_p * p.dp * max(vn, 1e-12) / (9.0 * p.mu_f)
-        ev[E_RESTITUTION] = wet_restitution(o.wet, p.e_dry, st, p.st_crit)
-        p.cn = damping_for(ev[E_RESTITUTION], o.clipped == 1)
-    ev[E_DASHPOT] = p.cn
-    ev[E_Y_START : E_Y_START + 6] = ys[:6]
+        ev.restitution = wet_restitution(o.wet, p.e_dry, st, p.st_crit)
+        p.cn = damping_for(ev.restitution, o.clipped == 1)
+    ev.dashpot = p.cn
+    ev.y_start[:] = ys[:6]
     if ys.shape[0] > N_STATE:
-        ev[E_W_START : E_W_START + 3] = ys[N_STATE : N_STATE + 3]
+        ev.w_start[:] = ys[N_STATE : N_STATE + 3]
     return h_contact
 
 
@@ -215,9 +204,9 @@ def close_record(ev, te, ye, p, o, motion):
     """End the contact record ``ev`` at time te, state ye."""
     vn, vt = _normal_tangential(te, ye, p, o, motion)
     record_close(ev, te, vn, vt)
-    ev[E_Y_END : E_Y_END + 6] = ye[:6]
+    ev.y_end[:] = ye[:6]
     if ye.shape[0] > N_STATE:
-        ev[E_W_END : E_W_END + 3] = ye[N_STATE : N_STATE + 3]
+        ev.w_end[:] = ye[N_STATE : N_STATE + 3]
 
 
 # The stepper's record ``st``: its scalar state between calls of ``advance`` (one per particle)

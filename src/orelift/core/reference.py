@@ -56,7 +56,7 @@ def integrate_reference(y0, t_end, p, o, motion, t_out, samples, events, counter
     def start_record(ts, ys):
         nonlocal n_ev, h_contact
         h_contact = ig.open_record(events[n_ev], ts, ys, p, o, motion)
-        events[n_ev, ig.E_IMPULSE : ig.E_IMPULSE + 3] = np.nan  # solve_ivp gives no stage forces
+        events["impulse"][n_ev] = np.nan  # solve_ivp gives no stage forces
         n_ev += 1
 
     def end_record(te, ye):
@@ -116,9 +116,9 @@ def integrate_reference(y0, t_end, p, o, motion, t_out, samples, events, counter
             ev = events[n_ev - 1]
             d = np.array([overlap(ti, yi, p, o, motion) for ti, yi in zip(sol.t, sol.y.T)])
             inside = d > 0
-            ev[ig.E_STEPS] += np.count_nonzero(inside)
-            ev[ig.E_MAX_OVERLAP] = max(ev[ig.E_MAX_OVERLAP], d.max(initial=0.0))
-            ev[ig.E_H_MAX] = max(ev[ig.E_H_MAX], np.diff(sol.t).max(initial=0.0))
+            ev["steps"] += np.count_nonzero(inside)
+            ev["max_overlap"] = max(ev["max_overlap"], d.max(initial=0.0))
+            ev["h_max"] = max(ev["h_max"], np.diff(sol.t).max(initial=0.0))
             if d.max(initial=0.0) > o["max_overlap"] * p["dp"]:
                 y_final[:] = sol.y[:, -1]
                 return status.WALL_PENETRATION, n_ev, t_seg

@@ -10,13 +10,14 @@ a step changes: the wet contact model sets it per impact).
 
 from orelift._jit import kernel
 from orelift.core.borrowed import record_words
-from orelift.core.integrator import STEPPER, W_LOAD, W_STATE
+from orelift.core.integrator import STEPPER, W_LOAD, W_STATE, WALL_RECORD
 
-STEPPER_WORDS = STEPPER.itemsize // 8  # every field of the stepper's record is 8 bytes wide
+# the records' 8-byte fields (``orelift.core.borrowed.record_words``)
+STEPPER_WORDS, WALL_RECORD_WORDS = STEPPER.itemsize // 8, WALL_RECORD.itemsize // 8
 
 
 @kernel
-def snapshot_width(work, terms, hs, hist, counters, events):
+def snapshot_width(work, terms, hs, hist, counters):
     """Entries of a snapshot of the stepper with these arrays (one particle's)."""
     return (
         3 * work.shape[1]
@@ -25,7 +26,7 @@ def snapshot_width(work, terms, hs, hist, counters, events):
         + hist.size
         + STEPPER_WORDS
         + counters.shape[0]
-        + events.shape[1]
+        + WALL_RECORD_WORDS
         + 1
     )
 
@@ -45,7 +46,7 @@ def _swap(row, at, arr, save):
 def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
     """Save the stepper into ``row`` (``save``), or put it back from there; returns the entries
     used (``snapshot_width``)."""
-    at = _swap(row, 0, record_words(st, STEPPER_WORDS), save)  # first: a restore reads st.n_ev below
+    at = _swap(row, 0, record_words(st), save)  # first: a restore reads st.n_ev below
     at = _swap(row, at, work[W_STATE], save)
     at = _swap(row, at, work[W_LOAD], save)
     at = _swap(row, at, k[0], save)
@@ -59,8 +60,8 @@ def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
             counters[c] = int(row[at + c])
     at += counters.shape[0]
     if st.touching != 0:
-        _swap(row, at, events[st.n_ev - 1], save)
-    at += events.shape[1]
+        _swap(row, at, record_words(events[st.n_ev - 1]), save)
+    at += WALL_RECORD_WORDS
     if save:
         row[at] = p.cn
     else:

@@ -120,8 +120,7 @@ def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case, 
     for name in STATE_ARRAYS:
         if name in ("events", "pair_events"):  # the records written, in their room
             records = getattr(run, name)
-            shape = (records.shape[0], meta["record_capacity"], records.shape[2])
-            room = np.full(shape, np.nan)
+            room = np.full((records.shape[0], meta["record_capacity"]), np.nan, dtype=records.dtype)
             room[:, : arrays[name].shape[1]] = arrays[name]
             setattr(run, name, room)
         else:

@@ -9,6 +9,7 @@ group for its own stepper (docs/model.md §7.1).
 import math
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from orelift._jit import kernel
@@ -23,7 +24,6 @@ from orelift.core.integrator import (
     C_REJECTED,
     C_RHS,
     C_STEPS,
-    E_T_HERTZ,
     W_LOAD,
     W_STATE,
     advance,
@@ -44,14 +44,17 @@ from orelift.swarm.pair import PM_CN, PM_CT, PM_E_EQ, PM_MU, pair_contact, pair_
 
 # the pair contact record: the shared fields (``orelift.core.contact_record``; the impulse is the
 # one on the first particle), then the pair's own
-PE_I = cr.N_RECORD  # the lower-numbered particle
-PE_J = PE_I + 1  # its partner
-PE_Z = PE_J + 1  # elevation of the contact point at the contact's start
-PE_R = PE_Z + 1  # its distance from the riser axis
-PE_SPRING = (
-    PE_R + 1
-)  # 3 entries: the pair's accumulated tangential displacement (kept for the contact's life)
-N_PAIR_FIELDS = PE_SPRING + 3
+PAIR_RECORD = np.dtype(
+    cr.RECORD_FIELDS
+    + [
+        ("particle_i", np.float64),  # the lower-numbered particle
+        ("particle_j", np.float64),  # its partner
+        ("elevation", np.float64),  # elevation of the contact point at the contact's start
+        ("axis_distance", np.float64),  # its distance from the riser axis
+        ("spring", np.float64, (3,)),  # the accumulated tangential displacement (kept for the contact's life)
+    ]
+)
+PAIR_RECORD_TYPE = numba.from_dtype(PAIR_RECORD)
 
 # accepted steps of a group between two looks for members that can go on alone
 RELEASE_EVERY = 8
@@ -224,11 +227,11 @@ def _open_pair(pair_events, n_pair_events, t, ya, yb, ia, ib, ra, rb, ma, mb, ma
     _, nx, ny, nz, vn, vt = pair_geometry(ya, yb, ra, rb, length)
     _, _, meq, r_eq = pair_stiffness(ra, rb, ma, mb, material)
     record_open(ev, t, vn, vt, hertz_contact_time(meq, r_eq, material[PM_E_EQ], max(vn, 1e-9)))
-    ev[PE_I], ev[PE_J] = ia, ib
-    ev[PE_Z] = ya[2] - ra * nz  # the contact point, on a's surface towards b
-    xc, yc, _, _, _, _ = axis(t, ev[PE_Z], motion)
-    ev[PE_R] = math.hypot(ya[0] - ra * nx - xc, ya[1] - ra * ny - yc)
-    return r, ev[cr.R_T_HERTZ]
+    ev.particle_i, ev.particle_j = ia, ib
+    ev.elevation = ya[2] - ra * nz  # the contact point, on a's surface towards b
+    xc, yc, _, _, _, _ = axis(t, ev.elevation, motion)
+    ev.axis_distance = math.hypot(ya[0] - ra * nx - xc, ya[1] - ra * ny - yc)
+    return r, ev.t_hertz
 
 
 class _Group(NamedTuple):
@@ -381,7 +384,7 @@ def _gather(t0, grp, g):
         g.pair_in[q] = -pair_geometry(ya, yb, grp.radii[ia], grp.radii[ib], grp.length)[0]
         r = open_pair_record(ia, ib, grp.pair_events, grp.n_pair_events, grp.open_from)
         if r >= 0:
-            yy[base + 3 * q : base + 3 * q + 3] = grp.pair_events[ia, r, PE_SPRING : PE_SPRING + 3]
+            yy[base + 3 * q : base + 3 * q + 3] = grp.pair_events[ia, r].spring
         elif g.pair_in[q] > 0.0:  # overlapping, unrecorded: a contact whose onset was missed
             args = (
                 t0,
@@ -506,13 +509,13 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             i = grp.members[m]
             ev = grp.events[i, grp.st[i].n_ev - 1]
             if in_impact(ev, t):
-                h = min(h, ev[E_T_HERTZ] / n_steps_contact)
+                h = min(h, ev.t_hertz / n_steps_contact)
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
             contact = True
             ev = grp.pair_events[grp.members[grp.pairs[q, 0]], g.pair_rec[q]]
             if in_impact(ev, t):
-                h = min(h, ev[cr.R_T_HERTZ] / n_steps_contact)
+                h = min(h, ev.t_hertz / n_steps_contact)
     return h, contact
 
 
@@ -744,7 +747,7 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
     base = grp.members.shape[0] * ns
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
-            grp.pair_events[grp.members[grp.pairs[q, 0]], g.pair_rec[q], PE_SPRING : PE_SPRING + 3] = g.yy[
+            grp.pair_events[grp.members[grp.pairs[q, 0]], g.pair_rec[q]].spring[:] = g.yy[
                 base + 3 * q : base + 3 * q + 3
             ]
     for m in range(grp.members.shape[0]):
@@ -753,7 +756,7 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
         row = grp.st[i]
         n_ev, h_contact = row.n_ev, row.h_contact
         if g.wall_open[m]:
-            h_contact = grp.events[i, n_ev - 1, E_T_HERTZ] / n_steps_contact
+            h_contact = grp.events[i, n_ev - 1].t_hertz / n_steps_contact
         touching = g.wall_open[m] != 0
         row_code = code if code != status.OK else row.code
         store(
@@ -880,7 +883,7 @@ def open_pair_record(i, j, pair_events, n_pair_events, open_from):
     """The row of the open contact record of particles i < j in ``pair_events[i]``, or -1."""
     for r in range(open_from[i], n_pair_events[i]):
         ev = pair_events[i, r]
-        if math.isnan(ev[cr.R_T_END]) and int(ev[PE_J]) == j:
+        if math.isnan(ev.t_end) and int(ev.particle_j) == j:
             return r
     return -1
 

@@ -16,7 +16,6 @@ from numba import prange
 
 from orelift._jit import kernel
 from orelift.core import status
-from orelift.core.contact_record import R_T_END
 from orelift.core.dispersion import next_interval, refresh, walk_start
 from orelift.core.geometry import axis, wall
 from orelift.core.integrator import (
@@ -26,6 +25,7 @@ from orelift.core.integrator import (
     start,
 )
 from orelift.swarm.cluster import (
+    PAIR_RECORD_TYPE,
     advance_cluster,
     open_pair_record,
     own_stepper_advance,
@@ -453,7 +453,7 @@ def _macro_step_pairs(t, dt, swarm, settings, pos):
         pairs, touching = reachable_pairs(candidates, t, dt, swarm)
     open_from, pair_events = swarm.open_from, swarm.pair_events
     for i in range(n):
-        while open_from[i] < swarm.n_pair_events[i] and not math.isnan(pair_events[i, open_from[i], R_T_END]):
+        while open_from[i] < swarm.n_pair_events[i] and not math.isnan(pair_events[i, open_from[i]].t_end):
             open_from[i] += 1
     missed = unresolved_contacts(candidates, swarm).shape[0]
     return dt, candidates, pairs, touching, missed
@@ -593,7 +593,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         if lone_walker:  # its interval ends at a step's end, as the single particle's does
             swarm.st[0].soft = interval_slack(t, t_next, t_end)
         pair_first_saved = pair_rows_first(swarm.open_from, swarm.n_pair_events)
-        pair_saved = np.empty((pair_first_saved[n], swarm.pair_events.shape[2]))
+        pair_saved = np.empty(pair_first_saved[n], dtype=PAIR_RECORD_TYPE)
         save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone)
         grouping = group_pairs(n, pairs)
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)

@@ -20,13 +20,11 @@ from orelift import __version__
 from orelift.analysis.metrics import METRIC_NAMES, Series, compute_metrics
 from orelift.analysis.wear import swarm_wall_wear
 from orelift.config import Case, to_toml
-from orelift.core import contact_record as cr
 from orelift.core import status
-from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS, E_T_START
+from orelift.core.integrator import C_CONTACT_STEPS, C_RHS, C_STEPS
 from orelift.core.params import N_SAMPLE, S_SPIN, riser_motion
 from orelift.result import events_table, json_ready, motion_provenance, replace_folder
 from orelift.simulate import merge_contact_states
-from orelift.swarm import cluster as pc
 from orelift.swarm import section as sec
 from orelift.swarm.driver import (
     D_GROUP_STEPS,
@@ -38,25 +36,25 @@ from orelift.swarm.driver import (
     D_REDONE_CONTACTS,
 )
 
-PAIR_COLUMNS = {
-    # name: (pair record field, units, description)
-    "t_start": (cr.R_T_START, "s", "contact start (where the surface gap changed sign)"),
-    "t_end": (cr.R_T_END, "s", "contact end (NaN while still in contact)"),
-    "particle_i": (pc.PE_I, "1", "the lower-numbered particle"),
-    "particle_j": (pc.PE_J, "1", "its partner"),
-    "impact_normal_speed": (cr.R_VN_IN, "m/s", "normal approach speed of the pair"),
-    "impact_tangential_speed": (cr.R_VT_IN, "m/s", "tangential speed of the pair at impact"),
-    "rebound_normal_speed": (cr.R_VN_OUT, "m/s", "normal separation speed at contact end"),
-    "rebound_tangential_speed": (cr.R_VT_OUT, "m/s", "tangential speed at contact end"),
-    "max_overlap": (cr.R_MAX_OVERLAP, "m", "largest overlap at step ends"),
-    "hertz_time": (cr.R_T_HERTZ, "s", "elastic Hertz contact time of the pair at the impact speed"),
-    "steps": (cr.R_STEPS, "1", "integration steps taken in contact"),
-    "max_step": (cr.R_H_MAX, "s", "largest integration step taken in the impact"),
-    "impulse_x": (cr.R_IMPULSE, "N s", "impulse of the contact force on the first particle, x"),
-    "impulse_y": (cr.R_IMPULSE + 1, "N s", "impulse of the contact force on the first particle, y"),
-    "impulse_z": (cr.R_IMPULSE + 2, "N s", "impulse of the contact force on the first particle, z"),
-    "elevation": (pc.PE_Z, "m", "elevation of the contact point"),
-    "axis_distance": (pc.PE_R, "m", "distance of the contact point from the riser axis"),
+PAIR_COLUMNS: dict[str, tuple[str | tuple[str, int], str, str]] = {
+    # name: (field of the pair record, or (field, component), units, description)
+    "t_start": ("t_start", "s", "contact start (where the surface gap changed sign)"),
+    "t_end": ("t_end", "s", "contact end (NaN while still in contact)"),
+    "particle_i": ("particle_i", "1", "the lower-numbered particle"),
+    "particle_j": ("particle_j", "1", "its partner"),
+    "impact_normal_speed": ("vn_in", "m/s", "normal approach speed of the pair"),
+    "impact_tangential_speed": ("vt_in", "m/s", "tangential speed of the pair at impact"),
+    "rebound_normal_speed": ("vn_out", "m/s", "normal separation speed at contact end"),
+    "rebound_tangential_speed": ("vt_out", "m/s", "tangential speed at contact end"),
+    "max_overlap": ("max_overlap", "m", "largest overlap at step ends"),
+    "hertz_time": ("t_hertz", "s", "elastic Hertz contact time of the pair at the impact speed"),
+    "steps": ("steps", "1", "integration steps taken in contact"),
+    "max_step": ("h_max", "s", "largest integration step taken in the impact"),
+    "impulse_x": (("impulse", 0), "N s", "impulse of the contact force on the first particle, x"),
+    "impulse_y": (("impulse", 1), "N s", "impulse of the contact force on the first particle, y"),
+    "impulse_z": (("impulse", 2), "N s", "impulse of the contact force on the first particle, z"),
+    "elevation": ("elevation", "m", "elevation of the contact point"),
+    "axis_distance": ("axis_distance", "m", "distance of the contact point from the riser axis"),
 }
 RADIAL_BINS = 10  # annuli of the radial concentration profile
 BLOCK = 16  # particles read at a time from a finished run's trajectories (their whole length)
@@ -65,11 +63,19 @@ SPIN = ("wx", "wy", "wz")  # the samples' columns from S_SPIN, with forces.rotat
 PERCENTILES = (5, 95)
 
 
+def _column(rows: np.ndarray, at: str | tuple[str, int]) -> np.ndarray:
+    """A field of a table of records, or one component of a vector field."""
+    if isinstance(at, str):
+        return rows[at]
+    name, component = at
+    return rows[name][:, component]
+
+
 def pair_table(rows: np.ndarray) -> pd.DataFrame:
     """The pair contacts of ``rows`` (records, in the order of the particles that hold them)
     sorted by their start (ties in that order)."""
-    rows = rows[np.argsort(rows[:, cr.R_T_START], kind="stable")]
-    cols = {name: rows[:, col] for name, (col, _, _) in PAIR_COLUMNS.items()}
+    rows = rows[np.argsort(rows["t_start"], kind="stable")]
+    cols = {name: _column(rows, at) for name, (at, _, _) in PAIR_COLUMNS.items()}
     for name in ("particle_i", "particle_j", "steps"):
         cols[name] = cols[name].astype(np.int64)
     cols["duration"] = cols["t_end"] - cols["t_start"]
@@ -131,7 +137,7 @@ def particle_metrics(case: Case, t: np.ndarray, state: np.ndarray, events: np.nd
     )
     m, drift = compute_metrics(
         series,
-        events[:, E_T_START],
+        events["t_start"],
         case.duration,
         case.period,
         case.averaging_periods,

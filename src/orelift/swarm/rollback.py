@@ -18,7 +18,7 @@ from orelift.core.snapshot import snapshot_width as stepper_width
 def snapshot_width(swarm):
     """Entries of one particle's saved row (the pair records are kept apart)."""
     s = swarm
-    return stepper_width(s.work[0], s.terms[0], s.hs[0], s.hist[0], s.counters[0], s.events[0]) + 1
+    return stepper_width(s.work[0], s.terms[0], s.hs[0], s.hist[0], s.counters[0]) + 1
 
 
 @kernel

@@ -27,9 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from orelift._jit import kernel
-from orelift.core.contact_record import R_IMPULSE, R_T_END
 from orelift.core.dispersion import DISPERSION_PIPE
-from orelift.swarm.cluster import PE_J
 
 # the smallest voidage the drag correction and the continuity are evaluated at (Di Felice's data
 # reach eps ~ 0.4)
@@ -101,7 +99,7 @@ def friction_at(friction, re):
 
 @kernel
 def contact_impulses(events, st, pair_events, n_pair_events, counted, held, total, wall):
-    """Each particle's axial contact impulse so far into ``total`` (wall and pair: R_IMPULSE of
+    """Each particle's axial contact impulse so far into ``total`` (wall and pair: the impulse of
     every record it is in, a pair's on its partner with the opposite sign) and the wall's part
     into ``wall``. The records not yet closed are summed afresh; the closed ones once, into
     ``held[:, H_CLOSED]`` and ``held[:, H_WALL_CLOSED]``, ``counted[i]`` (wall, pair) moving past
@@ -113,20 +111,20 @@ def contact_impulses(events, st, pair_events, n_pair_events, counted, held, tota
     for i in range(n):
         for r in range(counted[i, 0], st[i].n_ev):
             ev = events[i, r]
-            total[i] += ev[R_IMPULSE + 2]
-            wall[i] += ev[R_IMPULSE + 2]
-            if r == counted[i, 0] and not math.isnan(ev[R_T_END]):
-                held[i, H_CLOSED] += ev[R_IMPULSE + 2]
-                held[i, H_WALL_CLOSED] += ev[R_IMPULSE + 2]
+            total[i] += ev.impulse[2]
+            wall[i] += ev.impulse[2]
+            if r == counted[i, 0] and not math.isnan(ev.t_end):
+                held[i, H_CLOSED] += ev.impulse[2]
+                held[i, H_WALL_CLOSED] += ev.impulse[2]
                 counted[i, 0] += 1
         for r in range(counted[i, 1], n_pair_events[i]):
             ev = pair_events[i, r]
-            j = int(ev[PE_J])
-            total[i] += ev[R_IMPULSE + 2]
-            total[j] -= ev[R_IMPULSE + 2]
-            if r == counted[i, 1] and not math.isnan(ev[R_T_END]):
-                held[i, H_CLOSED] += ev[R_IMPULSE + 2]
-                held[j, H_CLOSED] -= ev[R_IMPULSE + 2]
+            j = int(ev.particle_j)
+            total[i] += ev.impulse[2]
+            total[j] -= ev.impulse[2]
+            if r == counted[i, 1] and not math.isnan(ev.t_end):
+                held[i, H_CLOSED] += ev.impulse[2]
+                held[j, H_CLOSED] -= ev.impulse[2]
                 counted[i, 1] += 1
 
 

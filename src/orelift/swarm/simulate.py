@@ -18,7 +18,7 @@ from orelift.config import Case
 from orelift.core import status
 from orelift.core.dispersion import N_WALK
 from orelift.core.dopri import N_STAGES
-from orelift.core.integrator import N_COUNTERS, N_EVENT_FIELDS, N_WORK, STEPPER
+from orelift.core.integrator import N_COUNTERS, N_WORK, STEPPER, WALL_RECORD
 from orelift.core.params import (
     GRAVITY,
     N_SAMPLE,
@@ -31,7 +31,7 @@ from orelift.physics.history import N_HS
 from orelift.physics.voidage import VOIDAGE_LAWS, VOIDAGE_NONE, VOIDAGE_RICHARDSON_ZAKI, richardson_zaki_chi
 from orelift.simulate import output_times
 from orelift.swarm import stream
-from orelift.swarm.cluster import N_PAIR_FIELDS
+from orelift.swarm.cluster import PAIR_RECORD
 from orelift.swarm.driver import N_DIAGNOSTICS, local_voidage, run_swarm, set_voidage
 from orelift.swarm.pair import pair_material
 from orelift.swarm.population import initial_positions, population
@@ -211,8 +211,8 @@ class SwarmRun:
             y0=y0,
             t_out=t_out,
             samples=np.full((n, rows, N_SAMPLE), np.nan),
-            events=np.empty((n, capacity, N_EVENT_FIELDS)),
-            pair_events=np.full((n, capacity, N_PAIR_FIELDS), np.nan),
+            events=np.empty((n, capacity), dtype=WALL_RECORD),
+            pair_events=np.full((n, capacity), np.nan, dtype=PAIR_RECORD),
             n_pair=np.zeros(n, dtype=np.int64),
             counters=np.zeros((n, N_COUNTERS), dtype=np.int64),
             work=np.zeros((n, N_WORK, y0.shape[1])),  # N_STATE, or N_STATE_SPIN with spin
@@ -392,7 +392,7 @@ def swarm_event_capacity(case: Case, share: float = 1.0) -> int:
 
 
 def doubled(records: np.ndarray, fill: float) -> np.ndarray:
-    """``records`` (particle, record, field) with room for twice the records per particle."""
-    out = np.full((records.shape[0], 2 * records.shape[1], records.shape[2]), fill)
+    """``records`` (particle, record) with room for twice the records per particle."""
+    out = np.full((records.shape[0], 2 * records.shape[1]), fill, dtype=records.dtype)
     out[:, : records.shape[1]] = records
     return out

@@ -26,10 +26,12 @@ import xarray as xr
 import zarr
 
 from orelift import __version__
-from orelift.core import contact_record as cr
 from orelift.core import status
+from orelift.core.contact_record import as_records, as_rows
+from orelift.core.integrator import WALL_RECORD
 from orelift.core.params import N_SAMPLE, S_SPIN, riser_motion
 from orelift.result import motion_provenance, replace_folder
+from orelift.swarm.cluster import PAIR_RECORD
 from orelift.swarm.result import (
     SAMPLED,
     SECTION_SERIES,
@@ -45,6 +47,7 @@ WINDOW = 256  # output times a streamed run holds at once (flushed when half ful
 TIME_CHUNK = 256  # output times in a chunk of the store
 CHUNK_PARTICLES = 64  # particles in a chunk of the store
 RECORDS = ("wall_records", "pair_records")
+RECORD_KINDS = (WALL_RECORD, PAIR_RECORD)  # stored as float rows of their fields (``as_rows``)
 
 
 def _array(group: zarr.Group, name: str) -> zarr.Array:
@@ -86,7 +89,8 @@ def create_store(path: Path, run) -> None:
     try:
         ds.to_zarr(tmp, mode="w", consolidated=False, encoding=encoding)
         root = zarr.open_group(tmp, mode="r+")
-        for name, fields in zip(RECORDS, (run.events.shape[2], run.pair_events.shape[2])):
+        for name, kind in zip(RECORDS, RECORD_KINDS):
+            fields = kind.itemsize // 8
             group = root.require_group(name)
             group.create_array(
                 "records", shape=(0, fields), chunks=(4096, fields), dtype="f8", fill_value=np.nan
@@ -142,7 +146,7 @@ def closed_records(run, final: bool) -> tuple[tuple[np.ndarray, np.ndarray], tup
         n_ev, n_pair = int(run.st[i]["n_ev"]), int(run.n_pair[i])
         wall_to, pair_to = n_ev, n_pair
         if not final:
-            still_open = np.flatnonzero(np.isnan(run.pair_events[i, :n_pair, cr.R_T_END]))
+            still_open = np.flatnonzero(np.isnan(run.pair_events["t_end"][i, :n_pair]))
             wall_to = max(n_ev - 1, 0)
             pair_to = int(still_open[0]) if len(still_open) else n_pair
             if coupled:
@@ -175,7 +179,7 @@ def append_records(group, rows: np.ndarray, owners: np.ndarray, written: int) ->
     if len(rows):
         records.resize((end, records.shape[1]))
         particle.resize((end,))
-        records[written:end] = rows
+        records[written:end] = as_rows(rows)
         particle[written:end] = owners
     return end
 
@@ -198,12 +202,13 @@ def reopen(run) -> None:
             run.samples[:, :filled, S_SPIN + c] = _array(group, name)[:, span]
 
 
-def stored_records(group, by_particle: int | None = None):
-    """The records of ``group`` in the order of the particles that hold them (kept in the order
-    written for each); split into one array per particle if ``by_particle`` (their number)."""
+def stored_records(group, kind: np.dtype, by_particle: int | None = None):
+    """The records (of dtype ``kind``) of ``group`` in the order of the particles that hold them
+    (kept in the order written for each); split into one array per particle if ``by_particle``
+    (their number)."""
     owners = np.asarray(_array(group, "particle")[:])
     order = np.argsort(owners, kind="stable")
-    rows, owners = np.asarray(_array(group, "records")[:])[order], owners[order]
+    rows, owners = as_records(np.asarray(_array(group, "records")[:])[order], kind), owners[order]
     if by_particle is None:
         return rows
     return np.split(rows, np.searchsorted(owners, np.arange(1, by_particle)))
@@ -215,8 +220,8 @@ def finish_store(run) -> SwarmResult:
     flush(run, final=True)
     path = run.store
     group = zarr.open_group(path, mode="r")
-    walls = stored_records(group["wall_records"], len(run.cases))
-    pairs = stored_records(group["pair_records"])
+    walls = stored_records(group["wall_records"], WALL_RECORD, len(run.cases))
+    pairs = stored_records(group["pair_records"], PAIR_RECORD)
     ds = xr.open_zarr(path, consolidated=False).isel(time=slice(0, run.samples_done))
     for var in ds.variables.values():
         var.encoding = {}
