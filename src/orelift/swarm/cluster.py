@@ -799,14 +799,8 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
         borrowed(swarm.n_pair_events), borrowed(swarm.open_from), (borrowed(swarm.hist), borrowed(swarm.hs)),
         borrowed(swarm.t_out), borrowed(swarm.samples),
     )  # fmt: skip
-    members, pairs, radii, p_all, o, motion = (
-        grp.members,
-        grp.pairs,
-        grp.radii,
-        grp.p_all,
-        grp.o[0],
-        grp.motion,
-    )
+    members, pairs, radii, p_all, motion = grp.members, grp.pairs, grp.radii, grp.p_all, grp.motion
+    o = grp.o[0]
     st, counters, length = grp.st, grp.counters, grp.length
     g = _borrowed(workspace)  # held by the caller through the call
     h, code = _gather(t0, grp, g)
