@@ -19,12 +19,14 @@ runner = CliRunner()
 
 def test_rotation_off_is_the_paper_model_bit_for_bit():
     """Without forces.rotation the collision case gives exactly the numbers it gave before spin
-    existed (recorded from the release before it)."""
+    existed (recorded from the release before it; the metrics re-recorded when the samples'
+    interpolation changed in round-off, the steps taken the same)."""
     r = simulate(load_case(None, {"riser.motion.frequency": 1.5}))
+    assert r.timing["steps"] == 13546
     assert r.metrics["vpz_ave_over_U"] == 0.2375574488411961
-    assert r.metrics["vpxre_am_over_U"] == 0.7650476133742066
+    assert r.metrics["vpxre_am_over_U"] == 0.7650476133742067
     assert r.metrics["vpz_am_over_U"] == 0.18342805125749023
-    assert r.metrics["phase"] == -0.027120749557999348
+    assert r.metrics["phase"] == -0.027120749552050107
     assert float(np.abs(r.dataset["particle_position"].to_numpy()).sum()) == 67207.02617513709
     assert "particle_angular_velocity" not in r.dataset
     assert r.events["rebound_spin"].isna().all()

@@ -60,7 +60,9 @@ def output_times(case: Case, window_only: bool = False) -> tuple[np.ndarray, np.
     i = np.clip(np.searchsorted(t, sec), 1, len(t) - 1)
     nearest = t[np.where(np.abs(t[i - 1] - sec) < np.abs(t[i] - sec), i - 1, i)]
     sec = np.where(np.abs(nearest - sec) <= 1e-9 * step, nearest, sec)  # snapped to the grid
-    t = np.union1d(t, sec)
+    at = np.searchsorted(t, sec)
+    off_grid = t[np.minimum(at, len(t) - 1)] != sec
+    t = np.insert(t, at[off_grid], sec[off_grid])  # the union, both sorted (no sort of the whole grid)
     return t, np.searchsorted(t, sec)
 
 

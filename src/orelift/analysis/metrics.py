@@ -128,6 +128,13 @@ def collision_phases(starts: np.ndarray, t_start: float, period: float, n: int, 
     return [float(x) for x in np.mod(mean, 1.0)]
 
 
+def _from(s: Series, t0: float) -> Series:
+    """The samples of ``s`` from t0 on (the window's per-period values reach half a period
+    before it at most), so that the work does not grow with the transient."""
+    i = int(np.searchsorted(s.t, t0))
+    return Series(t=s.t[i:], x_rel=s.x_rel[i:], vx_rel=s.vx_rel[i:], vx=s.vx[i:], vz=s.vz[i:])
+
+
 def compute_metrics(
     s: Series,
     contact_starts: np.ndarray,
@@ -143,7 +150,7 @@ def compute_metrics(
     U = 0) the metrics over U are NaN (undefined) and the drift's velocity scale is
     ``velocity_scale``'s."""
     t_start = t_end - n_periods * period
-    pp = per_period(s, t_start, period, n_periods, phase0)
+    pp = per_period(_from(s, t_start - period), t_start, period, n_periods, phase0)
     n_col = int(np.sum((contact_starts >= t_start) & (contact_starts < t_end)))
     u = velocity if velocity > 0 else math.nan
     metrics = {

@@ -57,3 +57,22 @@ def dense(y, k, h, theta, out):
         if b != 0.0:
             for i in range(n):
                 out[i] += h * b * k[s, i]
+
+
+@kernel(inline="always")
+def dense_rows(y, k, h, t, times, lo, hi, rows, col):
+    """``dense`` of the components lo to hi - 1 at each of ``times`` (in [t, t + h]) into the
+    columns col, col + 1, ... of ``rows``: each component's four polynomial coefficients are summed
+    once for all the times (as DOPRI5's ``CONTD5``, Hairer, Norsett & Wanner), a quarter of
+    ``dense``'s work per time when a step holds many output times."""
+    for i in range(lo, hi):
+        b1 = b2 = b3 = b4 = 0.0
+        for s in range(7):
+            b1 += P[s, 0] * k[s, i]
+            b2 += P[s, 1] * k[s, i]
+            b3 += P[s, 2] * k[s, i]
+            b4 += P[s, 3] * k[s, i]
+        c = col + i - lo
+        for r in range(times.shape[0]):
+            theta = (times[r] - t) / h
+            rows[r, c] = y[i] + h * theta * (b1 + theta * (b2 + theta * (b3 + theta * b4)))

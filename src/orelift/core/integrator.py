@@ -18,7 +18,7 @@ from orelift.core import status
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
 from orelift.core.dispersion import N_WALK, walk_on, walk_start
-from orelift.core.dopri import N_STAGES, C, dense, stage_state
+from orelift.core.dopri import N_STAGES, C, dense, dense_rows, stage_state
 from orelift.core.geometry import wall
 from orelift.core.params import (
     N_STATE,
@@ -112,16 +112,27 @@ def _dopri_step(t, y, h, k, p, o, motion, in_contact, terms, ystage, ynew, hist,
     error_estimate(k, h, ystage)
 
 
+@kernel(inline="always")
+def sample_rest(p, o, n, out):
+    """The fields of an output sample besides the state of n components: the history force and
+    the angular velocity zero (when they are off), the fluid fluctuation seen (zero without
+    dispersion)."""
+    out[S_HISTORY : S_HISTORY + 3] = 0.0
+    if n == N_STATE:
+        out[S_SPIN : S_SPIN + 3] = 0.0
+    out[S_FLUCTUATION], out[S_FLUCTUATION + 1], out[S_FLUCTUATION + 2] = 0.0, 0.0, 0.0
+    if o.dispersion:
+        out[S_FLUCTUATION], out[S_FLUCTUATION + 1], out[S_FLUCTUATION + 2] = p.ut_x, p.ut_y, p.ut_z
+
+
 @kernel
 def sample(t, y, p, o, motion, in_contact, terms, dydt, hist, hs, out):
     """An output sample: the translational state, the history force at that time (zero when it
     is off), the angular velocity (zero without rotation) and the fluid fluctuation seen (zero
     without dispersion): ``orelift.core.params.N_SAMPLE``."""
     out[:N_STATE] = y[:N_STATE]
-    out[N_STATE:] = 0.0
     out[S_SPIN : S_SPIN + y.shape[0] - N_STATE] = y[N_STATE:]
-    if o.dispersion:
-        out[S_FLUCTUATION], out[S_FLUCTUATION + 1], out[S_FLUCTUATION + 2] = p.ut_x, p.ut_y, p.ut_z
+    sample_rest(p, o, y.shape[0], out)
     if o.history:
         force_terms(t, y, p, o, motion, in_contact, terms, dydt, hist, hs)
         out[S_HISTORY : S_HISTORY + 3] = terms[T_HISTORY]
@@ -444,14 +455,23 @@ def _sample_step(
     t, h, t_new, i_out, y, k, p, o, motion, in_phase, terms, hist, hs, t_out, samples, buf, buf2
 ):
     """The samples at the output times in (t, t_new] of the accepted step of h from (t, y), on its
-    dense output. Returns the next output's index and whether a sample evaluated the fluid forces
-    (with the history force on: ``terms`` is then no longer the step end's)."""
+    dense output: with the history force one by one (``sample`` evaluates it at each), else all
+    the step's at once (``dense_rows``). Returns the next output's index and whether a sample
+    evaluated the fluid forces (``terms`` is then no longer the step end's)."""
     i0 = i_out
     while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
-        dense(y, k, h, (t_out[i_out] - t) / h, buf)
-        sample(t_out[i_out], buf, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i_out])
         i_out += 1
-    return i_out, o.history == 1 and i_out > i0
+    if o.history:
+        for i in range(i0, i_out):
+            dense(y, k, h, (t_out[i] - t) / h, buf)
+            sample(t_out[i], buf, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i])
+        return i_out, i_out > i0
+    times, rows, n = t_out[i0:i_out], samples[i0:i_out], y.shape[0]
+    dense_rows(y, k, h, t, times, 0, N_STATE, rows, 0)
+    dense_rows(y, k, h, t, times, N_STATE, n, rows, S_SPIN)
+    for r in range(rows.shape[0]):
+        sample_rest(p, o, n, rows[r])
+    return i_out, False
 
 
 @kernel(inline="always")
