@@ -13,6 +13,8 @@ Times, on the reference case (f D/U = 0.1, A/D = 1.0, 40 periods) and the collis
   (f) the whole ``simulate()`` call of (c) beside its kernel time, median of 10 each in the same
       calls, and their ratio (what a user calling ``simulate`` pays: packing, metrics, regime,
       contact table; the Dataset is built on first access and is not in it);
+  (g) the compiled core with impacts by the multirate step (``solver.impact_step = "verlet"``),
+      its right-hand sides and its largest metric difference from (c);
 plus the cold compile time (empty numba cache, in a subprocess). Integration wall time only
 (``Result.timing["integrate_s"]``) except in (f), medians over the repeats ((a) runs once: it takes
 minutes).
@@ -105,6 +107,15 @@ def main() -> None:
                 "compiled_held_s": t_h,
                 "held_ratio_vs_same_tolerance": t_b / t_h,
                 "held_diff_vs_compiled": rel_diff(r_h, r_c),
+            }
+        )
+        t_v, r_v = timed(load_case(None, {**over, "solver.impact_step": "verlet"}), "compiled", args.repeats)
+        row.update(
+            {
+                "compiled_verlet_s": t_v,
+                "verlet_ratio_vs_same_tolerance": t_b / t_v,
+                "verlet_rhs_evaluations": r_v.timing["rhs_evaluations"],
+                "verlet_diff_vs_compiled": rel_diff(r_v, r_c),
             }
         )
         ratios_tol.append(t_b / t_c)

@@ -10,9 +10,13 @@ orelift resolves them (``peers/common.py``). For each relative tolerance rtol (a
 orelift's default ratio) and solver: the wall time (the median of five calls where a call takes
 under half a second, else one call, after a first untimed call per solver that compiles it) and
 the largest absolute error of the five metrics against orelift at rtol 1e-12, atol 1e-14 (contact
-steps t_c/400). Then, for each error level from 1e-4 to 1e-9, each solver's least time to reach
-it (over the tolerances whose error is at or below it) and the peers' ratio to orelift's
-(> 1: orelift is faster). The numba kernels compile from the warm cache.
+steps t_c/400; from rtol 1e-10 on every solver steps the collision case's contacts at t_c/400
+too). orelift is timed twice on the same calls: ``simulate`` whole (metrics, events table, regime
+and wear included) and its integration alone (``Result.timing``: integrate and sample, what a
+peer's call does). Then, for each error level from 1e-4 to 1e-9, each solver's least time to
+reach it (over the tolerances whose error is at or below it) and the peers' ratio to orelift's,
+whole and integration alone (> 1: orelift is faster). The numba kernels compile from the warm
+cache.
 """
 
 from __future__ import annotations
@@ -31,9 +35,13 @@ from orelift.simulate import prepare, simulate
 from peers import common
 
 TOLERANCES = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)
+# from this rtol on, contacts are stepped at t_c/400 (the reference's), by every solver: at
+# t_c/100 the contact stepping alone leaves an error of 2e-9 in the collision case
+TIGHT_RTOL, TIGHT_CONTACT_STEPS = 1e-10, 400
 LEVELS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
 FAST_S = 0.5  # a call under this is timed five times more
 REPEATS = 5
+INTEGRATION = "orelift integration"  # the integration alone, of the same calls
 
 
 def timed(call) -> tuple[float, object]:
@@ -58,6 +66,12 @@ def orelift_call(s: common.Setup):
         return r
 
     return call
+
+
+def integration_time(call) -> float:
+    """The median over REPEATS calls of orelift's integration alone (``Result.timing``), the
+    part of ``simulate`` that does what a peer's call does: integrate and sample."""
+    return statistics.median(call().timing["integrate_s"] for _ in range(REPEATS))
 
 
 def solvers(s: common.Setup, only: set[str] | None) -> dict:
@@ -100,7 +114,10 @@ def case_points(name: str, overrides: dict, contact: bool, tolerances, only) -> 
     assert reference.status == "ok"
     points: dict[str, list] = {}
     for rtol in tolerances:
-        case = common.with_settings(base.case, {"solver.rtol": rtol, "solver.atol": rtol / 100})
+        settings = {"solver.rtol": rtol, "solver.atol": rtol / 100}
+        if contact and rtol <= TIGHT_RTOL:
+            settings["solver.contact_steps"] = TIGHT_CONTACT_STEPS
+        case = common.with_settings(base.case, settings)
         s = common.Setup(name, case, prepare(case), contact)
         makers = {"orelift": lambda s=s: orelift_call(s)} | solvers(s, only)
         for solver, make in makers.items():
@@ -111,6 +128,8 @@ def case_points(name: str, overrides: dict, contact: bool, tolerances, only) -> 
                     call()  # compile (numba callbacks, the JAX solve compiles in make)
                 wall, run = timed(call)
                 point = {"rtol": rtol, "wall_s": wall, "error": error_of(s, run, reference.metrics)}
+                if solver == "orelift":
+                    points.setdefault(INTEGRATION, []).append(point | {"wall_s": integration_time(call)})
             except Exception as exc:
                 point = {"rtol": rtol, "failed": f"{type(exc).__name__}: {exc}"[:300]}
             points.setdefault(solver, []).append(point)
@@ -118,16 +137,26 @@ def case_points(name: str, overrides: dict, contact: bool, tolerances, only) -> 
 
 
 def at_levels(points: dict) -> list[dict]:
-    """Per error level: each solver's least time to reach it, and the ratio to orelift's."""
+    """Per error level: each solver's least time to reach it, and the ratio to orelift's
+    (``simulate`` whole; the peers' also to orelift's integration alone)."""
     rows = []
     for level in LEVELS:
         best = {}
         for solver, pts in points.items():
             walls = [p["wall_s"] for p in pts if "error" in p and p["error"] <= level]
             best[solver] = min(walls) if walls else None
-        ore = best.get("orelift")
-        ratios = {k: (v / ore if v is not None and ore else None) for k, v in best.items() if k != "orelift"}
-        rows.append({"level": level, "least_wall_s": best, "peer_over_orelift": ratios})
+        ore, alone = best.get("orelift"), best.get(INTEGRATION)
+        peers = {k: v for k, v in best.items() if k not in ("orelift", INTEGRATION)}
+        rows.append(
+            {
+                "level": level,
+                "least_wall_s": best,
+                "peer_over_orelift": {k: v / ore if v and ore else None for k, v in peers.items()},
+                "peer_over_orelift_integration": {
+                    k: v / alone if v and alone else None for k, v in peers.items()
+                },
+            }
+        )
     return rows
 
 
@@ -143,7 +172,11 @@ def figure(out: dict, path: Path) -> None:
     ):
         for solver, pts in out[key]["points"].items():
             ok = [p for p in pts if "error" in p]
-            style = dict(lw=2.5, color="k", marker="o") if solver == "orelift" else dict(marker=".")
+            style = {
+                "orelift": dict(lw=2.5, color="k", marker="o"),
+                INTEGRATION: dict(lw=1.5, color="k", ls="--"),
+            }
+            style = style.get(solver, dict(marker="."))
             ax.loglog([p["wall_s"] for p in ok], [max(p["error"], 1e-16) for p in ok], label=solver, **style)
         for level in LEVELS:
             ax.axhline(level, color="0.85", lw=0.6, zorder=0)

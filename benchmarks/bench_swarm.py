@@ -1,12 +1,13 @@
 """Cost of the swarm against the single particle, measured in one run on all cores.
 
-    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--json]
+    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--impact-step verlet] [--json]
 
 The paper's particle (d = 0.015 m, beta = 2) in a 1 m periodic section of the riser (D = 0.1 m),
 f D/U = 0.15, A/D = 1, for ``--periods`` periods; above 500 particles the section grows to keep
 500 per metre (11 % solids: 2000 particles in 1 m would be 45 %, beyond random placement). The
 fluid forces are held through the contact steps (``solver.contact_fluid_forces = "held"``;
-``--every-stage`` evaluates them at every stage). Per count: integration wall time
+``--every-stage`` evaluates them at every stage; ``--impact-step verlet`` steps the wall impacts,
+the single particle's too, by the multirate step). Per count: integration wall time
 (``SwarmResult.timing["integrate_s"]``, warm: the kernel is compiled by a first small run),
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved (and those redone for a
@@ -38,6 +39,9 @@ LAMMPS_CHUTE = 2e7  # particle-steps / s / core
 BASE = {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.length": 1.0}
 
 
+SETTINGS: dict = {}  # the solver settings of every run (``--impact-step``)
+
+
 def run(
     count: int, periods: float, fluid: str, length: float | None = None, flux: float | None = None
 ) -> dict:
@@ -46,6 +50,7 @@ def run(
         None,
         {
             **BASE,
+            **SETTINGS,
             "swarm.count": count,
             "run.periods": periods,
             "swarm.length": length or max(1.0, count / 500),
@@ -87,11 +92,13 @@ def main() -> None:
     ap.add_argument(
         "--flux-repeats", type=int, default=1, help="pairs of N = 500 runs, velocity and flux mode"
     )
+    ap.add_argument("--impact-step", choices=["dormand_prince", "verlet"], default="dormand_prince")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     fluid = "every_stage" if args.every_stage else "held"
+    SETTINGS["solver.impact_step"] = args.impact_step
     run(2, 1.0, fluid)  # compile (or load) the kernels
-    lone = load_case(None, {**BASE, "run.periods": args.periods})
+    lone = load_case(None, {**BASE, **SETTINGS, "run.periods": args.periods})
     simulate(lone)  # warm
     singles = [simulate(lone).timing["integrate_s"] for _ in range(5)]
     rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
@@ -132,6 +139,7 @@ def main() -> None:
         "machine_cores": numba.get_num_threads(),
         "periods": args.periods,
         "contact_fluid_forces": fluid,
+        "impact_step": args.impact_step,
         "single_particle_core_s_per_period": single,
         "single_particle_runs_s": singles,
         "rows": rows,

@@ -15,6 +15,7 @@ from orelift.simulate import simulate
 from orelift.swarm.checkpoint import run_checkpointed
 from orelift.swarm.result import open_swarm
 from orelift.swarm.simulate import SwarmRun, simulate_swarm
+from orelift.validation.contact import VERLET
 
 D_P, RHO_P = 0.015, 2000.0
 METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
@@ -167,12 +168,14 @@ def test_swarm_does_not_depend_on_the_thread_count():
     assert one.timing["particle_steps"] == two.timing["particle_steps"]
 
 
-def head_on(speed, restitution, normal_force):
-    """Two spheres on the axis of a still riser, closing along z at ``speed``, fluid forces off."""
+def head_on(speed, restitution, normal_force, **solver):
+    """Two spheres on the axis of a still riser, closing along z at ``speed``, fluid forces off
+    (``solver``: extra settings, as ``VERLET``)."""
     case = load_case(
         None,
         {
             **VACUUM,
+            **solver,
             "swarm.count": 2,
             "riser.motion.amplitude": 0.0,
             "riser.diameter": 0.5,
@@ -190,10 +193,12 @@ def head_on(speed, restitution, normal_force):
     return case, res
 
 
+@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
 @pytest.mark.parametrize("normal_force", ["clipped", "attractive"])
 @pytest.mark.parametrize("speed", [0.1, 0.5, 2.0])
-def test_head_on_pair_restitution_and_momentum(speed, normal_force):
-    case, res = head_on(speed, 0.76, normal_force)
+def test_head_on_pair_restitution_and_momentum(speed, normal_force, solver):
+    """Rebound/impact = e +- 0.002 and the momentum kept to 1e-12, by either impact step."""
+    case, res = head_on(speed, 0.76, normal_force, **solver)
     assert res.ok
     (row,) = res.pair_contacts.itertuples()
     assert row.impact_normal_speed == pytest.approx(speed, rel=1e-6)
@@ -203,11 +208,25 @@ def test_head_on_pair_restitution_and_momentum(speed, normal_force):
     assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()  # equal masses
 
 
+def test_pair_impacts_by_the_multirate_step_take_one_evaluation_a_step():
+    """With ``solver.impact_step = "verlet"`` a group in an impact takes one right-hand side a
+    step instead of six: the head-on impact's run takes under 0.7 of the evaluations (0.59
+    measured, its free flight and the impact's first steps unchanged), its rebound within 1e-3 of
+    the Dormand-Prince one."""
+    _, full = head_on(0.5, 0.76, "clipped")
+    _, multi = head_on(0.5, 0.76, "clipped", **VERLET)
+    assert multi.timing["rhs_evaluations"] < 0.7 * full.timing["rhs_evaluations"]
+    (a,), (b,) = full.pair_contacts.itertuples(), multi.pair_contacts.itertuples()
+    assert b.rebound_normal_speed == pytest.approx(a.rebound_normal_speed, rel=1e-3)
+    assert b.rebound_normal_speed != a.rebound_normal_speed
+
+
+@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
 @pytest.mark.parametrize("speed", [0.1, 2.0])
-def test_elastic_pair_contact_time_and_overlap_are_hertz(speed):
+def test_elastic_pair_contact_time_and_overlap_are_hertz(speed, solver):
     """e = 1: contact time 2.868 (M^2/(R E^2 v))^(1/5) and peak overlap (15 M v^2/(16 E sqrt R))^(2/5)
     of two spheres (R = d/4, M = m/2, E_eq of two particles) within 1 %."""
-    _, res = head_on(speed, 1.0, "clipped")
+    _, res = head_on(speed, 1.0, "clipped", **solver)
     (row,) = res.pair_contacts.itertuples()
     m = RHO_P * math.pi / 6 * D_P**3
     e_eq = equivalent_modulus(60e9, 0.26, 60e9, 0.26)
@@ -216,14 +235,16 @@ def test_elastic_pair_contact_time_and_overlap_are_hertz(speed):
     assert row.max_overlap == pytest.approx(peak, rel=0.01)
 
 
+@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
 @pytest.mark.parametrize("angle", [15.0, 45.0, 75.0])
-def test_oblique_pair_impacts_never_gain_energy(angle):
+def test_oblique_pair_impacts_never_gain_energy(angle, solver):
     """Frictional oblique impacts (impact angle to the line of centres) lose kinetic energy and
-    keep the momentum."""
+    keep the momentum, by either impact step."""
     case = load_case(
         None,
         {
             **VACUUM,
+            **solver,
             "swarm.count": 2,
             "riser.motion.amplitude": 0.0,
             "riser.diameter": 0.5,

@@ -292,6 +292,13 @@ class Solver(_Section):
         "at their value at the step start through its stages (refreshed every step; not with "
         "forces.rotation or forces.added_mass_derivative = 'path')",
     )
+    impact_step: Literal["dormand_prince", "verlet"] = Field(
+        "dormand_prince",
+        description="a step through an impact (the first 4 Hertz times of a wall contact, at t_c/N): "
+        "Dormand-Prince 5(4), or the multirate velocity-Verlet step, one contact-force evaluation a "
+        "step with the fluid forces held and refreshed every 10th (compiled backend; not with "
+        "forces.rotation, forces.added_mass_derivative = 'path' or solver.mode = 'paper')",
+    )
     max_overlap: Annotated[float, Field(gt=0, lt=1)] = Field(
         0.05, description="overlap beyond this fraction of d stops the case (wall_penetration) [-]"
     )
@@ -516,6 +523,14 @@ class Case(_Section):
             raise ValueError(
                 "solver.contact_fluid_forces = 'held' cannot be combined with forces.rotation = true or "
                 "forces.added_mass_derivative = 'path' (their contact terms need the fluid at every stage)"
+            )
+        if self.solver.impact_step == "verlet" and (
+            self.forces.rotation or self.forces.added_mass_derivative == "path" or self.solver.mode == "paper"
+        ):
+            raise ValueError(
+                "solver.impact_step = 'verlet' cannot be combined with forces.rotation = true, "
+                "forces.added_mass_derivative = 'path' or solver.mode = 'paper' (the step holds the fluid "
+                "forces, and the paper's mode steps contacts at its fixed step)"
             )
         if self.forces.history_kernel == "mei_adrian" and self.forces.history_coefficient != "basset":
             raise ValueError(

@@ -76,3 +76,31 @@ def dense_rows(y, k, h, t, times, lo, hi, rows, col):
         for r in range(times.shape[0]):
             theta = (times[r] - t) / h
             rows[r, c] = y[i] + h * theta * (b1 + theta * (b2 + theta * (b3 + theta * b4)))
+
+
+def _hermite_weights() -> np.ndarray:
+    """(4, 3): stage s = 2..5 as HERMITE[s - 2] . (f0, f1, (y1 - y0)/h), so that ``dense`` of a
+    step whose stages 0 and 6 hold the derivatives f0, f1 at its ends is the cubic Hermite
+    interpolant of (y0, f0) and (y1, f1). Rows 2-5 of ``P`` have rank 2 and the cubic's
+    coefficients lie in their span, so that the least-squares solution is exact (asserted)."""
+    cubic = np.array(
+        [[1.0, -2.0, 1.0, 0.0], [0.0, -1.0, 1.0, 0.0], [0.0, 3.0, -2.0, 0.0]]
+    )  # f0, f1, D by theta power
+    rhs = cubic - np.array([P[0], P[6], np.zeros(4)])
+    weights = np.linalg.lstsq(P[2:6].T, rhs.T, rcond=None)[0]
+    assert np.allclose(P[2:6].T @ weights, rhs.T, atol=1e-13)
+    return weights
+
+
+HERMITE = _hermite_weights()
+
+
+@kernel(inline="always")
+def hermite_stages(y, ynew, k, h):
+    """Stages 2-5 of a step from y to ynew whose k[0], k[6] hold the derivatives at its ends, so
+    that ``dense`` and ``dense_rows`` give the cubic Hermite interpolant over it (the dense output
+    of a step that is not a Dormand-Prince step: ``orelift.core.impact_step``)."""
+    for i in range(y.shape[0]):
+        d = (ynew[i] - y[i]) / h
+        for s in range(4):
+            k[2 + s, i] = HERMITE[s, 0] * k[0, i] + HERMITE[s, 1] * k[6, i] + HERMITE[s, 2] * d

@@ -20,6 +20,7 @@ from orelift.core.contact_record import in_impact, record_close, record_open, re
 from orelift.core.dispersion import N_WALK, walk_on, walk_start
 from orelift.core.dopri import N_STAGES, C, dense, dense_rows, stage_state
 from orelift.core.geometry import wall
+from orelift.core.impact_step import FLUID_EVERY, ONSET_STEPS, impact_step
 from orelift.core.params import (
     N_STATE,
     N_TERMS,
@@ -466,12 +467,20 @@ def _sample_step(
             dense(y, k, h, (t_out[i] - t) / h, buf)
             sample(t_out[i], buf, p, o, motion, in_phase, terms, buf2, hist, hs, samples[i])
         return i_out, i_out > i0
-    times, rows, n = t_out[i0:i_out], samples[i0:i_out], y.shape[0]
+    sample_rows(y, k, h, t, t_out[i0:i_out], p, o, samples[i0:i_out])
+    return i_out, False
+
+
+@kernel(inline="always")
+def sample_rows(y, k, h, t, times, p, o, rows):
+    """The samples without the history force at ``times`` inside the step of h from (t, y) with
+    stages k, into ``rows``: the state from one set of dense-output coefficients (``dense_rows``),
+    then ``sample_rest``. Shared with a group's members (``orelift.swarm.cluster``)."""
+    n = y.shape[0]
     dense_rows(y, k, h, t, times, 0, N_STATE, rows, 0)
     dense_rows(y, k, h, t, times, N_STATE, n, rows, S_SPIN)
     for r in range(rows.shape[0]):
         sample_rest(p, o, n, rows[r])
-    return i_out, False
 
 
 @kernel(inline="always")
@@ -537,6 +546,8 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     cs = np.empty(N_CS)  # the crossing search's state (``orelift.core.stepper``)
     fixed = o.fixed_contact_step == 1
     hold = o.hold_fluid == 1  # fluid forces held through the stages of a contact step
+    verlet = o.impact_verlet == 1  # impacts by the multirate step (``orelift.core.impact_step``)
+    after_verlet = False  # the last step was one: k[0] is its end's derivative at the predicted state
 
     t, h, h_contact, soft = st.t, st.h, st.h_contact, st.soft
     in_phase, touching = st.in_phase != 0, st.touching != 0
@@ -556,13 +567,25 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         )
         if stop:
             break
-        if hold and in_phase and not fluid_at_t:
-            force_terms(t, y, p, o, motion, in_phase, terms, buf2, hist, hs)
+        by_verlet = verlet and impact and not step_fixed and events[n_ev - 1].steps >= ONSET_STEPS
+        if by_verlet:
+            fresh = int(events[n_ev - 1].steps) % FLUID_EVERY == 0
+            impact_step(t, y, h, k, p, o, motion, terms, ynew, hist, hs, load, fresh)
             counters[C_RHS] += 1
-        _dopri_step(t, y, h, k, p, o, motion, in_phase, terms, ystage, ynew, hist, hs, load, hold)
-        fluid_at_t = False  # stage 6 left them at t + h
-        counters[C_RHS] += 6
-        err = error_norm(ystage, y, ynew, 0, y.shape[0], o.rtol, o.atol, touching and not impact)
+            err = 0.0
+        else:
+            if after_verlet:  # the first stage exactly at (t, y) again, for the error control
+                force_terms(t, y, p, o, motion, in_phase, terms, k[0], hist, hs)
+                load[0:3] = terms[T_CONTACT]
+                counters[C_RHS] += 1
+                after_verlet = False
+            elif hold and in_phase and not fluid_at_t:
+                force_terms(t, y, p, o, motion, in_phase, terms, buf2, hist, hs)
+                counters[C_RHS] += 1
+            _dopri_step(t, y, h, k, p, o, motion, in_phase, terms, ystage, ynew, hist, hs, load, hold)
+            counters[C_RHS] += 6
+            err = error_norm(ystage, y, ynew, 0, y.shape[0], o.rtol, o.atol, touching and not impact)
+        fluid_at_t = False  # the step's last evaluation left them at t + h
         err, nan_trials, failed = screened_error(err, ynew, nan_trials, 0 if step_fixed else NAN_RETRIES)
         if failed:
             code = status.NON_FINITE
@@ -621,6 +644,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         h = _next_stage(t, y, h, err, rejected, p, o, motion, in_phase, enter or leave, step_fixed,
                         h_contact, terms, k, hist, hs, load, counters)  # fmt: skip
         fluid_at_t = enter or leave or not sampled_fluid
+        after_verlet = by_verlet and not (enter or leave)
         rejected = False
 
     if t >= t_stop and h < h_uncut:  # the cut step: the next call goes on at the length before it

@@ -122,6 +122,7 @@ OPTIONS = np.dtype(
             "voidage_law",
             "dispersion",
             "seed",
+            "impact_verlet",
         )
     ]
     + [
@@ -320,6 +321,7 @@ def pack(case: Case) -> tuple[np.void, np.void, np.ndarray]:
     o["hold_fluid"] = sv.contact_fluid_forces == "held"
     o["dispersion"] = _DISPERSION_CODES[fc.turbulent_dispersion]
     o["seed"] = fc.dispersion_seed
+    o["impact_verlet"] = sv.impact_step == "verlet"
     o["rtol"] = sv.rtol
     o["atol"] = sv.atol
     o["h_free"] = sv.paper_max_step if paper else sv.max_step

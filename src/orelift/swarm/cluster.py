@@ -17,8 +17,9 @@ from orelift.core import contact_record as cr
 from orelift.core import params, status, stepper
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
-from orelift.core.dopri import N_STAGES, C, dense, stage_state
+from orelift.core.dopri import N_STAGES, C, dense, hermite_stages, stage_state
 from orelift.core.geometry import axis
+from orelift.core.impact_step import FLUID_EVERY, ONSET_STEPS
 from orelift.core.integrator import (
     C_CONTACT_STEPS,
     C_REJECTED,
@@ -32,6 +33,7 @@ from orelift.core.integrator import (
     may_touch,
     open_record,
     sample,
+    sample_rows,
     store,
     wall_speed,
 )
@@ -483,6 +485,40 @@ def _stages(t, h, grp, g, hold):
 
 
 @kernel(inline="always")
+def _verlet_stages(t, h, grp, g, fresh):
+    """One multirate step of the group from (t, g.yy) with g.k[0] given (``orelift.core.
+    impact_step``, for every member alike: the step is t_c/N for an impact in the group): the
+    state in g.ynew, the end's derivative in g.k[6], stages 2-5 for the Hermite dense output,
+    each open contact's impulse h (F_0 + F_1)/2; with ``fresh`` the fluid forces afresh at the
+    end, else held."""
+    n_m, ns = grp.members.shape[0], g.buf_a.shape[0]
+    yy, ynew, k = g.yy, g.ynew, g.k
+    for i in range(yy.shape[0]):
+        ynew[i] = yy[i] + h * k[0, i]  # the velocities' and springs' predictor (Euler)
+    for m in range(n_m):
+        for c in range(m * ns, m * ns + 3):  # the positions: Taylor's second-order step
+            ynew[c] = yy[c] + h * (yy[c + 3] + 0.5 * h * k[0, c + 3])
+    _group_rhs(t + h, ynew, k[6], grp, g, fresh)
+    for i in range(yy.shape[0]):
+        ynew[i] = yy[i] + 0.5 * h * (k[0, i] + k[6, i])  # the trapezoid, positions redone below
+    for m in range(n_m):
+        for c in range(m * ns, m * ns + 3):
+            ynew[c] = yy[c] + h * (yy[c + 3] + 0.5 * h * k[0, c + 3])
+            k[6, c] = ynew[c + 3]
+        load = grp.work[grp.members[m], W_LOAD]
+        for c in range(3):
+            load[3 + c] = g.terms[m, params.T_CONTACT, c]
+            load[6 + c] = 0.5 * h * (load[c] + load[3 + c]) if g.wall_open[m] else 0.0
+    for q in range(grp.pairs.shape[0]):
+        for c in range(3):
+            g.pair_load[q, 3 + c] = g.pair_force[q, c]
+            g.pair_load[q, 6 + c] = (
+                0.5 * h * (g.pair_load[q, c] + g.pair_force[q, c]) if g.pair_rec[q] >= 0 else 0.0
+            )
+    hermite_stages(yy, ynew, k, h)
+
+
+@kernel(inline="always")
 def _step_error(t, grp, rtol, atol, g):
     """The step's error: the largest of the members' norms (``orelift.core.stepper.error_norm``),
     each as its own stepper would take it (without its wall spring in a sustained contact)."""
@@ -500,9 +536,10 @@ def _step_error(t, grp, rtol, atol, g):
 @kernel(inline="always")
 def _step_limit(h, t, grp, h_free, n_steps_contact, g):
     """The step from t: at most h and the free-flight limit, and t_c/N through the impact of each
-    open contact. Returns (the step, whether a contact is open)."""
+    open contact. Returns (the step, whether a contact is open, whether one is in its impact,
+    whether one is in its impact's first ``ONSET_STEPS``)."""
     h = min(h, h_free)
-    contact = False
+    contact = impact = onset = False
     for m in range(grp.members.shape[0]):
         if g.wall_open[m]:
             contact = True
@@ -510,13 +547,17 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             ev = grp.events[i, grp.st[i].n_ev - 1]
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
+                impact = True
+                onset = onset or ev.steps < ONSET_STEPS
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
             contact = True
             ev = grp.pair_events[grp.members[grp.pairs[q, 0]], g.pair_rec[q]]
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
-    return h, contact
+                impact = True
+                onset = onset or ev.steps < ONSET_STEPS
+    return h, contact, impact, onset
 
 
 @kernel(inline="always")
@@ -574,9 +615,19 @@ def _any_at_end(g):
 @kernel(inline="always")
 def _sample_members(t, h, t_new, i_out, grp, g):
     """The samples inside the step from t to t_new, each member's as its own stepper writes them
-    (``orelift.core.integrator.sample``, with the history force); returns the next sample."""
+    (``orelift.core.integrator.sample``, with the history force, else ``sample_rows``); returns
+    the next sample."""
     hist, hs = grp.hist_hs
     ns = g.buf_a.shape[0]
+    if grp.o[0].history == 0:
+        i0 = i_out
+        while i_out < grp.t_out.shape[0] and grp.t_out[i_out] <= t_new:
+            i_out += 1
+        for m in range(grp.members.shape[0]):
+            i, lo = grp.members[m], m * ns
+            y, k = g.yy[lo : lo + ns], g.k[:, lo : lo + ns]
+            sample_rows(y, k, h, t, grp.t_out[i0:i_out], grp.p_all[i], grp.o[0], grp.samples[i, i0:i_out])
+        return i_out
     while i_out < grp.t_out.shape[0] and grp.t_out[i_out] <= t_new:
         dense(g.yy, g.k, h, (grp.t_out[i_out] - t) / h, g.buf)
         for m in range(grp.members.shape[0]):
@@ -809,21 +860,30 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     _group_rhs(t, g.yy, g.k[0], grp, g, True)
     _start_loads(grp, g, True)
     hold_option, history = o.hold_fluid == 1, o.history != 0
+    verlet, after_verlet, n_verlet = o.impact_verlet == 1, False, 0
     i_out = st[members[0]].i_out
     accepted = 0
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
     released[:] = False
     while t < t1 and code == status.OK:
-        h, contact_step = _step_limit(h, t, grp, h_free, n_steps_contact, g)
+        h, contact_step, impact, onset = _step_limit(h, t, grp, h_free, n_steps_contact, g)
         h_uncut = h
         h = min(h, t1 - t)
         hold = hold_option and contact_step  # ``solver.contact_fluid_forces``
-        _stages(t, h, grp, g, hold)
+        by_verlet = verlet and impact and not onset  # ``solver.impact_step``
+        if by_verlet:
+            _verlet_stages(t, h, grp, g, n_verlet % FLUID_EVERY == 0)
+            err = 0.0
+        else:
+            if after_verlet:  # the first stage exactly at (t, g.yy) again, for the error control
+                _group_rhs(t, g.yy, g.k[0], grp, g, True)
+                _start_loads(grp, g, True)
+                after_verlet = False
+            _stages(t, h, grp, g, hold)
+            err = _step_error(t, grp, rtol, atol, g)
         for m in range(members.shape[0]):
-            counters[members[m], C_RHS] += 6
-        err, nan_trials, failed = stepper.screened_error(
-            _step_error(t, grp, rtol, atol, g), g.ynew, nan_trials, stepper.NAN_RETRIES
-        )
+            counters[members[m], C_RHS] += 1 if by_verlet else 6
+        err, nan_trials, failed = stepper.screened_error(err, g.ynew, nan_trials, stepper.NAN_RETRIES)
         if failed:
             code = status.NON_FINITE
             break
@@ -862,6 +922,8 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
         _accepted(t, grp, g, history, theta_cut < 1.0)
         h, rejected = h_next, False
         accepted += 1
+        after_verlet = by_verlet and not event
+        n_verlet += 1 if by_verlet else 0
         if code == status.OK and not together and accepted % RELEASE_EVERY == 0:
             args = (g.pair_rec, g.wall_open, g.wall_in, radii, p_all, o, motion, length, released)
             if releasable_members(t, t1, g.yy, g.k[0], members, pairs, *args):

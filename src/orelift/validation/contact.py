@@ -38,6 +38,7 @@ ALUMINA = {
     "particle.poisson_ratio": 0.23,
 }
 TARGETS = (0.2, 0.4, 0.6, 0.8, 0.95)
+VERLET = {"solver.impact_step": "verlet"}  # impacts by the multirate step (orelift.core.impact_step)
 
 
 def impact_case(material: dict, speed: float, angle_deg: float = 0.0, **extra):
@@ -66,10 +67,12 @@ def impact_case(material: dict, speed: float, angle_deg: float = 0.0, **extra):
     )
 
 
-def elastic(name: str, material: dict, speed: float) -> list[Check]:
+def elastic(name: str, material: dict, speed: float, **solver) -> list[Check]:
     """Elastic Hertz impact: maximum overlap, force and contact time within 1 % of theory,
-    rebound speed equal to the impact speed."""
-    case = impact_case(material, speed, **{"contact.restitution": 1.0, "contact.tangential_restitution": 1.0})
+    rebound speed equal to the impact speed (``solver``: extra settings, as ``VERLET``)."""
+    case = impact_case(
+        material, speed, **{"contact.restitution": 1.0, "contact.tangential_restitution": 1.0, **solver}
+    )
     r = simulate(case)
     ev = r.events.iloc[0]
     m, cc = particle_mass(case), contact_constants(case)
@@ -108,19 +111,19 @@ def elastic(name: str, material: dict, speed: float) -> list[Check]:
     ]
 
 
-def restitution(speeds=(0.1, 3.9, 10.0)) -> list[Check]:
+def restitution(speeds=(0.1, 3.9, 10.0), name: str = "restitution", **solver) -> list[Check]:
     """Rebound/impact = e +- 0.002 for every target e, both dashpot modes, at every speed."""
     specs = [(e, mode, v) for e in TARGETS for mode in ("clipped", "attractive") for v in speeds]
     cases = []
     for e, mode, v in specs:
-        extra: dict[str, Any] = {"contact.restitution": e, "contact.normal_force": mode}
+        extra: dict[str, Any] = {"contact.restitution": e, "contact.normal_force": mode, **solver}
         cases.append(impact_case(ALUMINA, v, **extra))
     checks = []
     for (e, mode, v), r in zip(specs, simulate_many(cases)):
         ev = r.events.iloc[0]
         checks.append(
             Check(
-                "restitution",
+                name,
                 f"{mode}, e = {e}, v = {v} m/s",
                 "rebound / impact speed",
                 e,
@@ -131,10 +134,15 @@ def restitution(speeds=(0.1, 3.9, 10.0)) -> list[Check]:
     return checks
 
 
-def energy(angles=range(0, 90, 5)) -> list[Check]:
+def energy(angles=range(0, 90, 5), name: str = "energy", **solver) -> list[Check]:
     """Oblique frictional impacts (e_n = 0.8, e_t = 0.7, mu = 0.3) up to 85 degrees: the kinetic
     energy after the contact never exceeds the energy before (expected: ratio <= 1)."""
-    extra = {"contact.restitution": 0.8, "contact.tangential_restitution": 0.7, "contact.friction": 0.3}
+    extra = {
+        "contact.restitution": 0.8,
+        "contact.tangential_restitution": 0.7,
+        "contact.friction": 0.3,
+        **solver,
+    }
     cases = [impact_case(ALUMINA, 3.9, a, **extra) for a in angles]
     checks = []
     for a, r in zip(angles, simulate_many(cases)):
@@ -144,7 +152,7 @@ def energy(angles=range(0, 90, 5)) -> list[Check]:
         )
         checks.append(
             Check(
-                "energy",
+                name,
                 f"oblique {a} deg, mu = 0.3",
                 "KE after / KE before (at most 1)",
                 1.0,
@@ -193,10 +201,17 @@ def riser_step_convergence():
     return checks
 
 
+def multirate() -> list[Check]:
+    """The impact checks again with impacts by the multirate step (``VERLET``): Hertz overlap,
+    force and contact time, restitution in both dashpot modes, no energy gained."""
+    checks = elastic("hertz_alumina_verlet", ALUMINA, 3.9, **VERLET)
+    return checks + restitution(name="restitution_verlet", **VERLET) + energy(name="energy_verlet", **VERLET)
+
+
 def run_all() -> tuple[list[Check], dict]:
     """Every contact check, and the data behind the figures."""
     checks = elastic("hertz_aluminium", ALUMINIUM, 0.2) + elastic("hertz_alumina", ALUMINA, 3.9)
-    checks += restitution() + energy()
+    checks += restitution() + energy() + multirate()
     checks += riser_step_convergence()
     loops = {}
     for label, extra in (
