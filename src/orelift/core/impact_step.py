@@ -21,22 +21,49 @@ FLUID_EVERY = 10
 ONSET_STEPS = 3
 
 
+@kernel(inline="always")
+def predicted(y, k, h, ynew, blocks, ns):
+    """The state at the step's end as predicted from (y, k[0]) into ynew: the positions of each
+    of ``blocks`` particles (ns components each, positions then velocities) by Taylor's step,
+    the rest (velocities, springs, a group's pair springs after the blocks) by Euler's."""
+    for i in range(y.shape[0]):
+        ynew[i] = y[i] + h * k[0, i]
+    for b in range(blocks):
+        for c in range(b * ns, b * ns + 3):
+            ynew[c] = y[c] + h * (y[c + 3] + 0.5 * h * k[0, c + 3])
+
+
+@kernel(inline="always")
+def corrected(y, k, h, ynew, blocks, ns):
+    """The step's end from the derivatives k[0] and k[6] (that at the predicted state): the
+    trapezoid for all but the positions, which keep Taylor's step; k[6] then holds the end's
+    derivative (its positions' the corrected velocity) and stages 2-5 the Hermite dense output."""
+    for i in range(y.shape[0]):
+        ynew[i] = y[i] + 0.5 * h * (k[0, i] + k[6, i])
+    for b in range(blocks):
+        for c in range(b * ns, b * ns + 3):
+            ynew[c] = y[c] + h * (y[c + 3] + 0.5 * h * k[0, c + 3])
+            k[6, c] = ynew[c + 3]
+    hermite_stages(y, ynew, k, h)
+
+
+@kernel(inline="always")
+def impulse(load, h, force):
+    """The contact force at the step's end (``force``) into load[3:6] and the contact's impulse
+    over the step, h (F_0 + F_1) / 2 with F_0 in load[0:3], into load[6:9]: the velocity change
+    the contact force made."""
+    for c in range(3):
+        load[3 + c] = force[c]
+        load[6 + c] = 0.5 * h * (load[c] + force[c])
+
+
 @kernel
 def impact_step(t, y, h, k, p, o, motion, terms, ynew, hist, hs, load, fresh):
     """One step of h from (t, y) with k[0] = f(t, y) given (its contact force in load[0:3]):
     ynew, k[6] the derivative at its end (first same as last), stages 2-5 for the cubic Hermite
-    dense output (``orelift.core.dopri.hermite_stages``), the contact force at the end in
-    load[3:6] and its impulse over the step in load[6:9] (the velocity change it made). With
-    ``fresh`` the fluid forces are evaluated at the step's end, else held in ``terms``."""
-    for i in range(3):
-        ynew[i] = y[i] + h * (y[3 + i] + 0.5 * h * k[0, 3 + i])
-        ynew[3 + i] = y[3 + i] + h * k[0, 3 + i]  # predicted
-        ynew[6 + i] = y[6 + i] + h * k[0, 6 + i]  # predicted
+    dense output, and the contact load (``impulse``). With ``fresh`` the fluid forces are
+    evaluated at the step's end, else held in ``terms``."""
+    predicted(y, k, h, ynew, 1, y.shape[0])
     force_terms(t + h, ynew, p, o, motion, True, terms, k[6], hist, hs, fresh)
-    for i in range(3, 9):
-        ynew[i] = y[i] + 0.5 * h * (k[0, i] + k[6, i])
-    for i in range(3):
-        k[6, i] = ynew[3 + i]
-        load[3 + i] = terms[T_CONTACT, i]
-        load[6 + i] = 0.5 * h * (load[i] + load[3 + i])
-    hermite_stages(y, ynew, k, h)
+    corrected(y, k, h, ynew, 1, y.shape[0])
+    impulse(load, h, terms[T_CONTACT])

@@ -14,12 +14,11 @@ import numpy as np
 
 from orelift._jit import kernel
 from orelift.core import contact_record as cr
-from orelift.core import params, status, stepper
+from orelift.core import impact_step, params, status, stepper
 from orelift.core.borrowed import borrowed
 from orelift.core.contact_record import in_impact, record_close, record_open, record_step
-from orelift.core.dopri import N_STAGES, C, dense, hermite_stages, stage_state
+from orelift.core.dopri import N_STAGES, C, dense, stage_state
 from orelift.core.geometry import axis
-from orelift.core.impact_step import FLUID_EVERY, ONSET_STEPS
 from orelift.core.integrator import (
     C_CONTACT_STEPS,
     C_REJECTED,
@@ -489,33 +488,20 @@ def _verlet_stages(t, h, grp, g, fresh):
     """One multirate step of the group from (t, g.yy) with g.k[0] given (``orelift.core.
     impact_step``, for every member alike: the step is t_c/N for an impact in the group): the
     state in g.ynew, the end's derivative in g.k[6], stages 2-5 for the Hermite dense output,
-    each open contact's impulse h (F_0 + F_1)/2; with ``fresh`` the fluid forces afresh at the
-    end, else held."""
+    each open contact's impulse; with ``fresh`` the fluid forces afresh at the end, else held."""
     n_m, ns = grp.members.shape[0], g.buf_a.shape[0]
-    yy, ynew, k = g.yy, g.ynew, g.k
-    for i in range(yy.shape[0]):
-        ynew[i] = yy[i] + h * k[0, i]  # the velocities' and springs' predictor (Euler)
+    impact_step.predicted(g.yy, g.k, h, g.ynew, n_m, ns)
+    _group_rhs(t + h, g.ynew, g.k[6], grp, g, fresh)
+    impact_step.corrected(g.yy, g.k, h, g.ynew, n_m, ns)
     for m in range(n_m):
-        for c in range(m * ns, m * ns + 3):  # the positions: Taylor's second-order step
-            ynew[c] = yy[c] + h * (yy[c + 3] + 0.5 * h * k[0, c + 3])
-    _group_rhs(t + h, ynew, k[6], grp, g, fresh)
-    for i in range(yy.shape[0]):
-        ynew[i] = yy[i] + 0.5 * h * (k[0, i] + k[6, i])  # the trapezoid, positions redone below
-    for m in range(n_m):
-        for c in range(m * ns, m * ns + 3):
-            ynew[c] = yy[c] + h * (yy[c + 3] + 0.5 * h * k[0, c + 3])
-            k[6, c] = ynew[c + 3]
         load = grp.work[grp.members[m], W_LOAD]
-        for c in range(3):
-            load[3 + c] = g.terms[m, params.T_CONTACT, c]
-            load[6 + c] = 0.5 * h * (load[c] + load[3 + c]) if g.wall_open[m] else 0.0
+        impact_step.impulse(load, h, g.terms[m, params.T_CONTACT])
+        if not g.wall_open[m]:
+            load[6:9] = 0.0
     for q in range(grp.pairs.shape[0]):
-        for c in range(3):
-            g.pair_load[q, 3 + c] = g.pair_force[q, c]
-            g.pair_load[q, 6 + c] = (
-                0.5 * h * (g.pair_load[q, c] + g.pair_force[q, c]) if g.pair_rec[q] >= 0 else 0.0
-            )
-    hermite_stages(yy, ynew, k, h)
+        impact_step.impulse(g.pair_load[q], h, g.pair_force[q])
+        if g.pair_rec[q] < 0:
+            g.pair_load[q, 6:9] = 0.0
 
 
 @kernel(inline="always")
@@ -548,7 +534,7 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
                 impact = True
-                onset = onset or ev.steps < ONSET_STEPS
+                onset = onset or ev.steps < impact_step.ONSET_STEPS
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
             contact = True
@@ -556,7 +542,7 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
                 impact = True
-                onset = onset or ev.steps < ONSET_STEPS
+                onset = onset or ev.steps < impact_step.ONSET_STEPS
     return h, contact, impact, onset
 
 
@@ -872,7 +858,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
         hold = hold_option and contact_step  # ``solver.contact_fluid_forces``
         by_verlet = verlet and impact and not onset  # ``solver.impact_step``
         if by_verlet:
-            _verlet_stages(t, h, grp, g, n_verlet % FLUID_EVERY == 0)
+            _verlet_stages(t, h, grp, g, n_verlet % impact_step.FLUID_EVERY == 0)
             err = 0.0
         else:
             if after_verlet:  # the first stage exactly at (t, g.yy) again, for the error control
