@@ -42,6 +42,7 @@ LEVELS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
 FAST_S = 0.5  # a call under this is timed five times more
 REPEATS = 5
 INTEGRATION = "orelift integration"  # the integration alone, of the same calls
+STYLES = {"orelift": dict(lw=2.5, color="k", marker="o"), INTEGRATION: dict(lw=1.5, color="k", ls="--")}
 
 
 def timed(call) -> tuple[float, object]:
@@ -172,11 +173,7 @@ def figure(out: dict, path: Path) -> None:
     ):
         for solver, pts in out[key]["points"].items():
             ok = [p for p in pts if "error" in p]
-            style = {
-                "orelift": dict(lw=2.5, color="k", marker="o"),
-                INTEGRATION: dict(lw=1.5, color="k", ls="--"),
-            }
-            style = style.get(solver, dict(marker="."))
+            style = STYLES.get(solver, dict(marker="."))
             ax.loglog([p["wall_s"] for p in ok], [max(p["error"], 1e-16) for p in ok], label=solver, **style)
         for level in LEVELS:
             ax.axhline(level, color="0.85", lw=0.6, zorder=0)
