@@ -180,7 +180,7 @@ def figure(out: dict, path: Path) -> None:
         ax.set_xlabel("wall time [s]")
         ax.set_ylabel("largest error of the metrics (30)-(34)")
         ax.set_title(title)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="lower left" if key == "a" else "upper right")
     fig.suptitle(
         f"work-precision, rtol {TOLERANCES[0]:g} to {TOLERANCES[-1]:g} ({out['machine']['cpu']})", fontsize=9
     )
