@@ -208,6 +208,44 @@ def test_head_on_pair_restitution_and_momentum(speed, normal_force, solver):
     assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()  # equal masses
 
 
+@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
+def test_a_member_that_cannot_reach_an_impact_waits_it_out_alone(solver):
+    """A third sphere 0.1 mm beside one of a head-on pair, moving off sideways at 0.5 m/s, is in
+    the pair's group for the macro step (it may reach them within it) but not within the impact:
+    it waits the impact out on its own stepper and rejoins the group after it (docs/model.md
+    §7.1). So it takes a handful of steps where the pair takes t_c/N ones; its motion is free
+    flight, the pair's impact keeps e and the momentum."""
+    speed, gap = 0.5, 2e-4  # the pair meets at 0.4 ms
+    case = load_case(
+        None,
+        {
+            **VACUUM,
+            **solver,
+            "swarm.count": 3,
+            "riser.motion.amplitude": 0.0,
+            "riser.diameter": 0.5,
+            "riser.motion.frequency": 1 / 1.5e-3,
+            "run.periods": 1,
+            "swarm.macro_step": 1.5e-3,  # one macro step: the pair and the third part within it
+            "swarm.length": 0.5,
+        },
+    )
+    res = simulate_swarm(
+        case,
+        [[0, 0, 0.1], [0, 0, 0.1 + D_P + gap], [D_P + 1e-4, 0, 0.1]],
+        [[0, 0, speed / 2], [0, 0, -speed / 2], [0.5, 0, speed / 2]],
+    )
+    assert res.ok and res.timing["macro_steps"] == 1 and res.timing["largest_group"] == 3
+    (row,) = res.pair_contacts.itertuples()
+    assert row.rebound_normal_speed / row.impact_normal_speed == pytest.approx(0.76, abs=0.002)
+    steps = res.dataset["steps"].to_numpy()
+    assert steps[0] > case.solver.contact_steps and steps[1] > case.solver.contact_steps
+    assert steps[2] < 20
+    v = np.stack([res.dataset[c].to_numpy() for c in ("vx", "vy", "vz")])  # (component, particle, sample)
+    np.testing.assert_array_equal(v[:, 2, -1], v[:, 2, 0])  # no force ever reached it
+    assert abs(v[2, :2, -1].sum() - v[2, :2, 0].sum()) <= 1e-12 * speed
+
+
 def test_pair_impacts_by_the_multirate_step_take_one_evaluation_a_step():
     """With ``solver.impact_step = "verlet"`` a group in an impact takes one right-hand side a
     step instead of six: the head-on impact's run takes under 0.7 of the evaluations (0.59

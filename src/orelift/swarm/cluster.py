@@ -59,6 +59,9 @@ PAIR_RECORD_TYPE = numba.from_dtype(PAIR_RECORD)
 
 # accepted steps of a group between two looks for members that can go on alone
 RELEASE_EVERY = 8
+# members that no other can reach within this many Hertz times from an impact's start wait it
+# out on their own steppers, not at t_c/N in the group
+PARK_HERTZ_TIMES = 1.5
 
 
 @kernel
@@ -547,6 +550,26 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
 
 
 @kernel(inline="always")
+def _impact_end(t, grp, g):
+    """When the last of the group's impacts open at t is PARK_HERTZ_TIMES Hertz times old (-inf:
+    none in its impact); the members of a pair in contact fly apart about one Hertz time after
+    they met."""
+    end = -math.inf
+    for m in range(grp.members.shape[0]):
+        if g.wall_open[m]:
+            i = grp.members[m]
+            ev = grp.events[i, grp.st[i].n_ev - 1]
+            if in_impact(ev, t):
+                end = max(end, ev.t_start + PARK_HERTZ_TIMES * ev.t_hertz)
+    for q in range(grp.pairs.shape[0]):
+        if g.pair_rec[q] >= 0:
+            ev = grp.pair_events[grp.members[grp.pairs[q, 0]], g.pair_rec[q]]
+            if in_impact(ev, t):
+                end = max(end, ev.t_start + PARK_HERTZ_TIMES * ev.t_hertz)
+    return end
+
+
+@kernel(inline="always")
 def _first_event(t, h, grp, g):
     """The first contacts to start or end inside the step from t (found on the dense output), which
     cut it there: returns their theta (1 where none); where each contact starts or ends in the step
@@ -727,7 +750,7 @@ def _event(kind, idx, t, h, grp, n_steps_contact, g):
 def _events(theta, t, h, grp, n_steps_contact, g):
     """Every contact that starts or ends at theta of the step (``_event``; contacts at the same
     instant are taken together, as one stepper alone would take each). Returns (the next step: the
-    shortest t_c/N of the contacts started, else h; the status)."""
+    shortest t_c/N of the contacts started, else h; whether one started; the status)."""
     started = False
     h_next = h
     for kind, at in ((0, g.wall_th), (1, g.pair_th)):
@@ -736,11 +759,11 @@ def _events(theta, t, h, grp, n_steps_contact, g):
                 opening = (g.wall_open[idx] == 0) if kind == 0 else (g.pair_rec[idx] < 0)
                 h_event, code = _event(kind, idx, t, h, grp, n_steps_contact, g)
                 if code != status.OK:
-                    return h, code
+                    return h, started, code
                 if opening:
                     h_next = h_event if not started else min(h_next, h_event)
                     started = True
-    return h_next, status.OK
+    return h_next, started, status.OK
 
 
 @kernel(inline="always")
@@ -812,7 +835,7 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
 
 
 @kernel
-def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
+def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace):
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
     t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. In
     ``swarm`` (``orelift.swarm.state.Swarm``) each member's state is ``work[i, 0]`` (in, and
@@ -825,8 +848,11 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     stepper takes it. Wall contacts go to ``events[i]``, pair contacts to ``pair_events[first
     particle]`` (``open_from[i]``: where i's open pair records begin). Unless ``together``, every
     RELEASE_EVERY steps the members that no other can reach before t1 (``releasable_members``)
-    are marked in ``released`` and the segment ends there. ``workspace``: the group's arrays
-    (``_workspace``). Returns (status code, time reached)."""
+    are marked in ``released`` and the segment ends there; with ``park`` too, where a contact
+    starts and every RELEASE_EVERY steps in an impact, those that no other can reach before the
+    impact's end (``_impact_end``). ``workspace``: the group's arrays (``_workspace``). Returns
+    (status code, time reached, the time the members marked go on alone to: t1, or the impact's
+    end)."""
     # views without reference counts (orelift.core.borrowed): these arrays, shared by all threads,
     # are passed on at every stage, each pass an atomic count on one shared cache line
     grp = _Group(
@@ -849,6 +875,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
     verlet, after_verlet, n_verlet = o.impact_verlet == 1, False, 0
     i_out = st[members[0]].i_out
     accepted = 0
+    t_stop = t1
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
     released[:] = False
     while t < t1 and code == status.OK:
@@ -894,8 +921,9 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
             dense(g.yy, g.k, h, theta_cut, g.ynew)
         code = _record_steps(t, theta_cut * h, theta_cut, grp, g)
         h_next = stepper.grown_step(h, err, rejected)
+        started = False
         if event and code == status.OK:
-            h_next, code = _events(theta_cut, t_new, h, grp, n_steps_contact, g)
+            h_next, started, code = _events(theta_cut, t_new, h, grp, n_steps_contact, g)
         g.yy[:] = g.ynew
         t = t_new
         if event:  # the contacts changed: the first stage afresh
@@ -910,14 +938,20 @@ def _segment(t0, t1, members, pairs, swarm, released, together, workspace):
         accepted += 1
         after_verlet = by_verlet and not event
         n_verlet += 1 if by_verlet else 0
-        if code == status.OK and not together and accepted % RELEASE_EVERY == 0:
-            args = (g.pair_rec, g.wall_open, g.wall_in, radii, p_all, o, motion, length, released)
-            if releasable_members(t, t1, g.yy, g.k[0], members, pairs, *args):
+        if code != status.OK or together:
+            continue
+        args = (g.pair_rec, g.wall_open, g.wall_in, radii, p_all, o, motion, length, released)
+        if accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, g.yy, g.k[0], members, pairs, *args):
+            break
+        if park and (started or accepted % RELEASE_EVERY == 0):  # members that can wait out an impact
+            t_park = min(t1, _impact_end(t, grp, g))
+            if t_park > t and releasable_members(t, t_park, g.yy, g.k[0], members, pairs, *args):
+                t_stop = t_park
                 break
     if t >= t1 and h < h_uncut:  # the cut step: the next goes on at the length before it
         h = h_uncut
     _scatter(t, h, i_out, code, grp, n_steps_contact, g)
-    return code, t
+    return code, t, t_stop
 
 
 @kernel
@@ -999,52 +1033,81 @@ def own_stepper_advance(t_stop, i, swarm):
 
 
 @kernel
+def _alone_to(t, t_stop, members, marked, swarm, alone):
+    """The ``marked`` members from t to t_stop on their own steppers (``alone[i]`` receives the
+    steps member i took so). Returns the status code."""
+    code = status.OK
+    for m in range(members.shape[0]):
+        if marked[m]:
+            i = members[m]
+            own_stepper_first_stage(t, i, swarm)
+            before = swarm.counters[i, C_STEPS]
+            own_code = own_stepper_advance(t_stop, i, swarm)
+            alone[i] += swarm.counters[i, C_STEPS] - before
+            if own_code != status.OK:
+                code = own_code
+    return code
+
+
+@kernel
+def _kept(members, pairs, keep):
+    """The members ``keep`` marks and the candidate pairs between them, in their new local indices."""
+    local = np.cumsum(keep) - 1
+    in_both = np.zeros(pairs.shape[0], dtype=np.bool_)
+    for q in range(pairs.shape[0]):
+        in_both[q] = keep[pairs[q, 0]] and keep[pairs[q, 1]]
+    kept = pairs[in_both]
+    for q in range(kept.shape[0]):
+        kept[q, 0], kept[q, 1] = local[kept[q, 0]], local[kept[q, 1]]
+    return members[keep], kept
+
+
+@kernel
+def _segments(t, t1, members, pairs, swarm, alone, together, park):
+    """The group from t towards t1 by ``_segment``s: a member that no other can reach any more
+    goes on alone to t1, the others together. Returns (status code, time reached, the members
+    and pairs left together, and where a segment stopped for an impact (``park``): the members
+    that wait it out and the impact's end, else t1)."""
+    released = np.zeros(members.shape[0], dtype=np.bool_)
+    while True:
+        ws = _workspace(members.shape[0], pairs.shape[0], swarm.work.shape[2])
+        code, t, t_stop = _segment(t, t1, members, pairs, swarm, released, together, park, ws)
+        if code != status.OK or t >= t1 or t_stop < t1:
+            return code, t, members, pairs, released, t_stop
+        n_left = members.shape[0] - released.sum()
+        if n_left == 1:  # the last one goes on alone too
+            released[:] = True
+        code = _alone_to(t, t1, members, released, swarm, alone)
+        if code != status.OK or n_left <= 1:
+            return code, t1, members, pairs, released, t1
+        members, pairs = _kept(members, pairs, ~released)
+        released = np.zeros(members.shape[0], dtype=np.bool_)
+
+
+@kernel
 def advance_cluster(t0, t1, members, pairs, swarm, alone, together):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
     as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
     (``releasable_members``) goes on alone with its own stepper
-    (``orelift.core.integrator.advance``) to t1, the others together, so that a member near a
-    contact is not stepped at t_c/N for it, unless ``together``; ``alone[i]`` receives the steps
-    member i took alone. Returns the status code."""
+    (``orelift.core.integrator.advance``) to t1, and one that no other can reach before an
+    impact in the group ends waits it out alone and rejoins the group there, so that a member
+    near a contact is not stepped at t_c/N for it, unless ``together``; ``alone[i]`` receives the
+    steps member i took alone. Returns the status code."""
     members = members.copy()
     pairs = pairs.copy()
-    released = np.zeros(members.shape[0], dtype=np.bool_)
     t = t0
-    code = status.OK
     while True:
-        code, t = _segment(
-            t,
-            t1,
-            members,
-            pairs,
-            swarm,
-            released,
-            together,
-            _workspace(members.shape[0], pairs.shape[0], swarm.work.shape[2]),
+        code, t, members, pairs, parked, t_park = _segments(
+            t, t1, members, pairs, swarm, alone, together, True
         )
         if code != status.OK or t >= t1:
-            break
-        n_left = members.shape[0] - released.sum()
-        if n_left == 1:  # the last one goes on alone too
-            released[:] = True
-        for m in range(members.shape[0]):
-            if released[m]:
-                i = members[m]
-                own_stepper_first_stage(t, i, swarm)
-                before = swarm.counters[i, C_STEPS]
-                own_code = own_stepper_advance(t1, i, swarm)
-                alone[i] += swarm.counters[i, C_STEPS] - before
-                if own_code != status.OK:
-                    code = own_code
-        if code != status.OK or n_left <= 1:
-            break
-        local = np.cumsum(~released) - 1  # new local index of each kept member
-        keep = np.zeros(pairs.shape[0], dtype=np.bool_)
-        for q in range(pairs.shape[0]):
-            keep[q] = not (released[pairs[q, 0]] or released[pairs[q, 1]])
-        pairs = pairs[keep]
-        for q in range(pairs.shape[0]):
-            pairs[q, 0], pairs[q, 1] = local[pairs[q, 0]], local[pairs[q, 1]]
-        members = members[~released]
-        released = np.zeros(members.shape[0], dtype=np.bool_)
-    return code
+            return code
+        code = _alone_to(t, t_park, members, parked, swarm, alone)
+        in_impact_members, in_impact_pairs = _kept(members, pairs, ~parked)
+        if code == status.OK and in_impact_members.shape[0] == 1:
+            code = _alone_to(t, t_park, in_impact_members, np.ones(1, dtype=np.bool_), swarm, alone)
+        elif code == status.OK:
+            code = _segments(t, t_park, in_impact_members, in_impact_pairs, swarm, alone, together, False)[0]
+        if code != status.OK:
+            return code
+        t = t_park
