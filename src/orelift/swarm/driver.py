@@ -31,7 +31,7 @@ from orelift.swarm.cluster import (
     own_stepper_advance,
     own_stepper_first_stage,
 )
-from orelift.swarm.neighbours import image_dz, neighbour_pairs
+from orelift.swarm.neighbours import image_dz, largest_drift, neighbour_pairs, pairs_within
 from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
 from orelift.swarm.section import FLOW_VELOCITY, MIN_VOIDAGE, flow_update, slab_weights
 from orelift.swarm.state import Grouping
@@ -51,6 +51,8 @@ N_DIAGNOSTICS = 7
 # the macro step is halved, down to this fraction of swarm.macro_step, while a group joins more
 # than ``max_group`` contact clusters (particles held together by contacts cannot be split)
 MIN_MACRO_FRACTION = 1.0 / 64.0
+# the neighbour list's skin beyond the macro step's, as a fraction of the smallest diameter
+LIST_MARGIN = 0.3
 
 
 @kernel
@@ -117,16 +119,28 @@ def local_voidage(z, volumes, pipe_radius, length, slab):
 
 
 @kernel
-def wall_rebound(t, dt, y, st_row, p, o, motion):
+def _wall_gap_speed(t, y, p, o, motion):
+    """The particle's overlap with the wall (< 0: the gap) and its speed relative to the wall."""
+    delta, _, _, _, vwx, vwy, vwz = wall(t, y, p, o, motion)
+    return delta, math.sqrt((y[3] - vwx) ** 2 + (y[4] - vwy) ** 2 + (y[5] - vwz) ** 2)
+
+
+@kernel
+def _rebound(dt, delta, speed, in_contact):
     """A bound on the velocity change a wall contact can give a particle within dt: twice its
     speed relative to the wall (no impact raises that speed; the normal part alone proved too
     optimistic for particles sliding in a wall layer, whose friction and neighbours turn them),
     where it is in contact or may reach the wall within dt; else 0."""
-    delta, _, _, _, vwx, vwy, vwz = wall(t, y, p, o, motion)
-    speed = math.sqrt((y[3] - vwx) ** 2 + (y[4] - vwy) ** 2 + (y[5] - vwz) ** 2)
-    if st_row.in_phase != 0 or delta > -dt * speed:
+    if in_contact or delta > -dt * speed:
         return 2.0 * speed
     return 0.0
+
+
+@kernel
+def wall_rebound(t, dt, y, st_row, p, o, motion):
+    """``_rebound`` of the particle in state y at t."""
+    delta, speed = _wall_gap_speed(t, y, p, o, motion)
+    return _rebound(dt, delta, speed, st_row.in_phase != 0)
 
 
 @kernel
@@ -182,17 +196,18 @@ def most_clusters_in_a_group(n, pairs, touching):
 
 
 @kernel
-def reachable_pairs(pairs, t, dt, swarm):
-    """The neighbour pairs that may touch within ``dt``: surface gap at most twice the distance
-    they could close, at their relative speed plus their relative fluid-driven acceleration over
-    dt, plus twice the speed relative to the wall of a partner that may rebound off it within dt
-    and twice the speed relative to its partner of one in a pair contact now. Returns those pairs
-    and which of them overlap now."""
+def reach_terms(pairs, t, swarm):
+    """What decides at t which neighbour pairs may touch within a macro step, whatever its
+    length (``reachable_pairs``): per pair its surface gap, relative speed and relative
+    fluid-driven acceleration (0 where either is in a wall contact); per particle twice the
+    speed relative to its partner where in a pair contact, its wall overlap and speed relative
+    to the wall, and whether it is in a wall contact."""
     work, k, st, radii = swarm.work, swarm.k, swarm.st, swarm.radii
     n = work.shape[0]
-    rebound = np.zeros(n)
     gaps = np.empty(pairs.shape[0])
     speeds = np.empty(pairs.shape[0])
+    accels = np.zeros(pairs.shape[0])
+    pair_rebound = np.zeros(n)
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
         yi, yj = work[i, W_STATE], work[j, W_STATE]
@@ -201,23 +216,40 @@ def reachable_pairs(pairs, t, dt, swarm):
         gaps[q] = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[i] - radii[j]
         speeds[q] = math.sqrt((yi[3] - yj[3]) ** 2 + (yi[4] - yj[4]) ** 2 + (yi[5] - yj[5]) ** 2)
         if gaps[q] < 0.0:
-            rebound[i] = max(rebound[i], 2.0 * speeds[q])
-            rebound[j] = max(rebound[j], 2.0 * speeds[q])
-    for i in range(n):
-        rebound[i] = max(
-            rebound[i], wall_rebound(t, dt, work[i, W_STATE], st[i], swarm.p_all[i], swarm.o[0], swarm.motion)
-        )
-    keep = np.zeros(pairs.shape[0], dtype=np.bool_)
-    for q in range(pairs.shape[0]):
-        i, j = pairs[q, 0], pairs[q, 1]
-        da = 0.0
+            pair_rebound[i] = max(pair_rebound[i], 2.0 * speeds[q])
+            pair_rebound[j] = max(pair_rebound[j], 2.0 * speeds[q])
         if st[i].in_phase == 0 and st[j].in_phase == 0:
-            da = math.sqrt(
+            accels[q] = math.sqrt(
                 (k[i, 0, 3] - k[j, 0, 3]) ** 2
                 + (k[i, 0, 4] - k[j, 0, 4]) ** 2
                 + (k[i, 0, 5] - k[j, 0, 5]) ** 2
             )
-        keep[q] = gaps[q] <= 2.0 * dt * (speeds[q] + da * dt + rebound[i] + rebound[j])
+    wall_delta = np.empty(n)
+    wall_speed = np.empty(n)
+    in_wall = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        wall_delta[i], wall_speed[i] = _wall_gap_speed(
+            t, work[i, W_STATE], swarm.p_all[i], swarm.o[0], swarm.motion
+        )
+        in_wall[i] = st[i].in_phase != 0
+    return gaps, speeds, accels, pair_rebound, wall_delta, wall_speed, in_wall
+
+
+@kernel
+def reachable_pairs(pairs, dt, terms):
+    """The neighbour pairs that may touch within ``dt`` (``terms``: ``reach_terms``): surface gap
+    at most twice the distance they could close, at their relative speed plus their relative
+    fluid-driven acceleration over dt, plus twice the speed relative to the wall of a partner
+    that may rebound off it within dt and twice the speed relative to its partner of one in a
+    pair contact now. Returns those pairs and which of them overlap now."""
+    gaps, speeds, accels, pair_rebound, wall_delta, wall_speed, in_wall = terms
+    rebound = np.empty(pair_rebound.shape[0])
+    for i in range(rebound.shape[0]):
+        rebound[i] = max(pair_rebound[i], _rebound(dt, wall_delta[i], wall_speed[i], in_wall[i]))
+    keep = np.zeros(pairs.shape[0], dtype=np.bool_)
+    for q in range(pairs.shape[0]):
+        i, j = pairs[q, 0], pairs[q, 1]
+        keep[q] = gaps[q] <= 2.0 * dt * (speeds[q] + accels[q] * dt + rebound[i] + rebound[j])
     return pairs[keep], gaps[keep] < 0.0
 
 
@@ -431,32 +463,50 @@ def all_ok(codes):
 
 
 @kernel
-def _macro_step_pairs(t, dt, swarm, settings, pos):
+def _candidates(pos, radii, half_width, length, skin, listed):
+    """The pairs within ``skin`` (``orelift.swarm.neighbours.neighbour_pairs``), read from the
+    neighbour list ``listed`` (its pairs, the positions and the skin they were found with; skin 0:
+    none yet), which is found anew with LIST_MARGIN more skin where the particles have drifted too
+    far for it. Returns the pairs and the list."""
+    _, listed_pos, list_skin = listed
+    widest = 0.99 * (0.5 * length - 2.0 * radii.max())  # the nearest image the only one in reach
+    wanted = min(skin + LIST_MARGIN * 2.0 * radii.min(), widest)
+    if wanted <= skin:
+        return neighbour_pairs(pos, radii, half_width, length, skin), listed
+    if list_skin == 0.0 or 2.0 * largest_drift(pos, listed_pos, length) + skin >= 0.999 * list_skin:
+        listed = (neighbour_pairs(pos, radii, half_width, length, wanted), pos.copy(), wanted)
+    return pairs_within(listed[0], pos, radii, length, skin), listed
+
+
+@kernel
+def _macro_step_pairs(t, dt, swarm, settings, pos, listed):
     """The macro step from t, at most dt, and the neighbour pairs its groups are made of: short
     enough that the skin it needs stays below ``skin_fraction`` of the smallest diameter, halved
     (down to MIN_MACRO_FRACTION) while a group joins more than ``max_group`` contact clusters.
-    Returns (dt, the candidate pairs within the skin, those that may touch within dt, which of
-    those overlap now, how many contacts are missed: overlapping without a record)."""
+    The candidates come from the neighbour list ``listed`` (``_candidates``). Returns (dt, the
+    candidate pairs within the skin, those that may touch within dt, which of those overlap now,
+    how many contacts are missed: overlapping without a record, the neighbour list)."""
     n = swarm.work.shape[0]
     d_min = 2.0 * swarm.radii.min()
     dt = min(dt, settings.macro_step)
     v_bound = relative_speed_bound(t, dt, swarm, pos)
     dt = min(dt, settings.skin_fraction * d_min / (4.0 * v_bound))
     skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
-    candidates = neighbour_pairs(pos, swarm.radii, settings.pipe_radius, swarm.length, skin)
-    pairs, touching = reachable_pairs(candidates, t, dt, swarm)
+    candidates, listed = _candidates(pos, swarm.radii, settings.pipe_radius, swarm.length, skin, listed)
+    terms = reach_terms(candidates, t, swarm)
+    pairs, touching = reachable_pairs(candidates, dt, terms)
     while (
         dt > MIN_MACRO_FRACTION * settings.macro_step
         and most_clusters_in_a_group(n, pairs, touching) > settings.max_group
     ):
         dt *= 0.5  # shorter macro steps split the groups, not the clusters held by contacts
-        pairs, touching = reachable_pairs(candidates, t, dt, swarm)
+        pairs, touching = reachable_pairs(candidates, dt, terms)
     open_from, pair_events = swarm.open_from, swarm.pair_events
     for i in range(n):
         while open_from[i] < swarm.n_pair_events[i] and not math.isnan(pair_events[i, open_from[i]].t_end):
             open_from[i] += 1
     missed = unresolved_contacts(candidates, swarm).shape[0]
-    return dt, candidates, pairs, touching, missed
+    return dt, candidates, pairs, touching, missed, listed
 
 
 @kernel
@@ -572,6 +622,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         solid_volume += volumes[i]
     rho_solid = solid_mass / solid_volume
     pos = np.empty((n, 3))
+    listed = (np.zeros((0, 2), dtype=np.int64), np.empty((n, 3)), 0.0)  # no neighbour list yet
     z = np.empty(n)
     saved = np.empty((n, snapshot_width(swarm)))
     steps_before = np.empty(n, dtype=np.int64)
@@ -586,7 +637,9 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         touching = np.zeros(0, dtype=np.bool_)
         missed = 0
         if n > 1:
-            dt, candidates, pairs, touching, missed = _macro_step_pairs(t, dt, swarm, settings, pos)
+            dt, candidates, pairs, touching, missed, listed = _macro_step_pairs(
+                t, dt, swarm, settings, pos, listed
+            )
         t_next = t + dt if t + dt < t_end else t_end
         if walking and t_walk - t_next <= 1e-12 * t_walk:  # the macro step ends the walk's interval
             t_next = min(t_walk, t_end)

@@ -3,7 +3,9 @@ a section of length L that is periodic in z (a particle near the top sees those 
 O(N) per call (Allen & Tildesley, Computer Simulation of Liquids, 2nd ed., §5.3).
 
 A pair is a neighbour when the gap between the two surfaces, with the z distance taken to the
-nearest periodic image, is at most ``skin``.
+nearest periodic image, is at most ``skin``. A list found with a larger skin holds every pair
+within ``skin`` until the particles have drifted apart by the difference (a Verlet list, ibid.
+§5.3.1): ``pairs_within`` reads them from it, ``largest_drift`` says when it must be found anew.
 """
 
 import math
@@ -33,6 +35,16 @@ def _cell_of(x, y, z, half_width, length, n_xy, n_z):
     iy = min(n_xy - 1, max(0, int((y + half_width) / (2.0 * half_width) * n_xy)))
     iz = int((z - length * math.floor(z / length)) / length * n_z) % n_z
     return ix, iy, iz
+
+
+@kernel(inline="always")
+def _in_reach(pos, radii, i, j, length, skin):
+    """Whether the surfaces of i and j are at most ``skin`` apart."""
+    dx = pos[j, 0] - pos[i, 0]
+    dy = pos[j, 1] - pos[i, 1]
+    dz = image_dz(pos[j, 2] - pos[i, 2], length)
+    reach = radii[i] + radii[j] + skin
+    return dx * dx + dy * dy + dz * dz <= reach * reach
 
 
 @kernel
@@ -68,11 +80,7 @@ def neighbour_pairs(pos, radii, half_width, length, skin):
                         j = head[(jz * n_xy + jy) * n_xy + jx]
                         while j >= 0:
                             if j > i:
-                                dx = pos[j, 0] - pos[i, 0]
-                                dy = pos[j, 1] - pos[i, 1]
-                                dz = image_dz(pos[j, 2] - pos[i, 2], length)
-                                reach = radii[i] + radii[j] + skin
-                                if dx * dx + dy * dy + dz * dz <= reach * reach:
+                                if _in_reach(pos, radii, i, j, length, skin):
                                     if sweep == 1:
                                         found[m, 0] = i
                                         found[m, 1] = j
@@ -82,6 +90,38 @@ def neighbour_pairs(pos, radii, half_width, length, skin):
             found = np.empty((m, 2), dtype=np.int64)
     order = np.argsort(found[:, 0] * n + found[:, 1])
     return found[order]
+
+
+@kernel
+def pairs_within(pairs, pos, radii, length, skin):
+    """Those of ``pairs`` whose surfaces are at most ``skin`` apart, as ``neighbour_pairs`` finds
+    them (and in its order, where ``pairs`` came from it)."""
+    keep = np.empty(pairs.shape[0], dtype=np.bool_)
+    for q in range(pairs.shape[0]):
+        keep[q] = _in_reach(pos, radii, pairs[q, 0], pairs[q, 1], length, skin)
+    return pairs[keep]
+
+
+@kernel
+def largest_drift(pos, listed_pos, length):
+    """The largest displacement of a particle from ``listed_pos`` to ``pos`` less the particles'
+    mean displacement (z to the nearest image): no pair's separation has changed by more than
+    twice it."""
+    n = pos.shape[0]
+    d = np.empty((n, 3))
+    mean = np.zeros(3)
+    for i in range(n):
+        d[i, 0] = pos[i, 0] - listed_pos[i, 0]
+        d[i, 1] = pos[i, 1] - listed_pos[i, 1]
+        d[i, 2] = image_dz(pos[i, 2] - listed_pos[i, 2], length)
+        for c in range(3):
+            mean[c] += d[i, c] / n
+    largest = 0.0
+    for i in range(n):
+        largest = max(
+            largest, math.sqrt((d[i, 0] - mean[0]) ** 2 + (d[i, 1] - mean[1]) ** 2 + (d[i, 2] - mean[2]) ** 2)
+        )
+    return largest
 
 
 def brute_force_pairs(pos: np.ndarray, radii: np.ndarray, length: float, skin: float) -> np.ndarray:
