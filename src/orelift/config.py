@@ -17,15 +17,13 @@ from typing import Annotated, Any, Literal
 import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from orelift.errors import ConfigError
+
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Poisson = Annotated[float, Field(gt=-1.0, lt=0.5, allow_inf_nan=False)]
 Restitution = Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
-
-
-class ConfigError(ValueError):
-    """A configuration that breaks a rule; the message names the field, the value and the rule."""
 
 
 class _Section(BaseModel):

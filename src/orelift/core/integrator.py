@@ -460,8 +460,7 @@ def _sample_step(
     the step's at once (``dense_rows``). Returns the next output's index and whether a sample
     evaluated the fluid forces (``terms`` is then no longer the step end's)."""
     i0 = i_out
-    while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
-        i_out += 1
+    i_out = outputs_until(t_out, i_out, t_new)
     if o.history:
         for i in range(i0, i_out):
             dense(y, k, h, (t_out[i] - t) / h, buf)
@@ -469,6 +468,15 @@ def _sample_step(
         return i_out, i_out > i0
     sample_rows(y, k, h, t, t_out[i0:i_out], p, o, samples[i0:i_out])
     return i_out, False
+
+
+@kernel(inline="always")
+def outputs_until(t_out, i_out, t_new):
+    """The index of the first output time after t_new, from ``i_out`` on (the outputs of a step
+    ending at t_new are t_out[i_out:] up to it). Shared with a group's members."""
+    while i_out < t_out.shape[0] and t_out[i_out] <= t_new:
+        i_out += 1
+    return i_out
 
 
 @kernel(inline="always")

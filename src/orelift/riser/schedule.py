@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from orelift.config import ConfigError
+from orelift.errors import ConfigError
 from orelift.motion_table import MotionTableError, read_columns
 
 

@@ -31,6 +31,7 @@ from orelift.core.integrator import (
     first_stage,
     may_touch,
     open_record,
+    outputs_until,
     sample,
     sample_rows,
     store,
@@ -628,22 +629,21 @@ def _sample_members(t, h, t_new, i_out, grp, g):
     the next sample."""
     hist, hs = grp.hist_hs
     ns = g.buf_a.shape[0]
+    i0 = i_out
+    i_out = outputs_until(grp.t_out, i_out, t_new)
     if grp.o[0].history == 0:
-        i0 = i_out
-        while i_out < grp.t_out.shape[0] and grp.t_out[i_out] <= t_new:
-            i_out += 1
         for m in range(grp.members.shape[0]):
             i, lo = grp.members[m], m * ns
             y, k = g.yy[lo : lo + ns], g.k[:, lo : lo + ns]
             sample_rows(y, k, h, t, grp.t_out[i0:i_out], grp.p_all[i], grp.o[0], grp.samples[i, i0:i_out])
         return i_out
-    while i_out < grp.t_out.shape[0] and grp.t_out[i_out] <= t_new:
-        dense(g.yy, g.k, h, (grp.t_out[i_out] - t) / h, g.buf)
+    for j in range(i0, i_out):
+        dense(g.yy, g.k, h, (grp.t_out[j] - t) / h, g.buf)
         for m in range(grp.members.shape[0]):
             i = grp.members[m]
             y = g.buf[m * ns : (m + 1) * ns]
             sample(
-                grp.t_out[i_out],
+                grp.t_out[j],
                 y,
                 grp.p_all[i],
                 grp.o[0],
@@ -653,9 +653,8 @@ def _sample_members(t, h, t_new, i_out, grp, g):
                 g.sample_dy,
                 hist[i],
                 hs[i],
-                grp.samples[i, i_out],
+                grp.samples[i, j],
             )
-        i_out += 1
     return i_out
 
 
