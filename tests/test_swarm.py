@@ -10,10 +10,14 @@ import pytest
 
 from conftest import VACUUM
 from orelift.config import ConfigError, load_case
+from orelift.core.integrator import W_LOAD, W_STATE
 from orelift.physics.contact import equivalent_modulus, hertz_contact_time
 from orelift.simulate import simulate
 from orelift.swarm.checkpoint import run_checkpointed
+from orelift.swarm.cluster import PAIR_RECORD_TYPE
+from orelift.swarm.driver import restore_marked, save_all
 from orelift.swarm.result import open_swarm
+from orelift.swarm.rollback import pair_rows_first, snapshot_width
 from orelift.swarm.simulate import SwarmRun, simulate_swarm
 from orelift.validation.contact import VERLET
 
@@ -566,6 +570,44 @@ def test_a_contact_between_groups_is_redone_from_its_onset():
     assert res.ok and res.metrics["solids_fraction"] == pytest.approx(0.1125)
     assert res.timing["redone_contacts"] > 0
     assert res.timing["missed_contacts"] == 0
+
+
+def test_a_macro_step_put_back_is_the_state_it_began_with():
+    """The states kept at a macro step's start (``orelift.swarm.rollback``) put back: each
+    stepper's state, first stage, load, terms, history, record, counters, dashpot constant and
+    open wall contact record as they were, the pair records from the first open one, and the
+    samples written since cleared (inlined into a parallel loop, the clearing was lost)."""
+    run = SwarmRun.start(load_case(None, {"swarm.count": 6, "run.periods": 1}), None, None)
+    s = run.swarm(run.t_out)
+    n, rng = 6, np.random.default_rng(7)
+    for arr in (s.work, s.k, s.terms, s.hs, s.samples):
+        arr[...] = rng.normal(size=arr.shape)
+    s.st["touching"][::2], s.st["n_ev"][:], s.st["i_out"][:] = 1, 3, 5
+    s.events["t_start"][...] = rng.normal(size=s.events.shape)
+    s.p_all["cn"][:] = rng.normal(size=n)
+    s.counters[:] = rng.integers(0, 100, size=s.counters.shape)
+    s.n_pair_events[:] = 2
+    s.pair_events["t_start"][:, :2] = rng.normal(size=(n, 2))
+    before = {name: getattr(s, name).copy() for name in ("terms", "hs", "st", "counters", "p_all", "events")}
+    kept = s.work[:, [W_STATE, W_LOAD]].copy(), s.k[:, 0].copy(), s.pair_events[:, :2].copy()
+    samples = s.samples.copy()
+    saved = np.empty((n, snapshot_width(s)))
+    pair_first = pair_rows_first(s.open_from, s.n_pair_events)
+    pair_saved = np.empty(pair_first[n], dtype=PAIR_RECORD_TYPE)
+    steps_before, alone = np.empty(n, dtype=np.int64), np.ones(n, dtype=np.int64)
+    save_all(saved, pair_saved, pair_first, s, steps_before, alone)
+    for arr in (s.work, s.k, s.terms, s.hs):  # the macro step
+        arr[...] = rng.normal(size=arr.shape)
+    s.st["i_out"][:], s.counters[:], s.p_all["cn"][:] = 20, 0, 0.0
+    s.events["t_start"][::2, 2] = 7.0
+    s.pair_events["t_start"][:, :2] = 7.0
+    restore_marked(np.ones(n, dtype=np.bool_), saved, pair_saved, pair_first, s, alone)
+    for name, value in before.items():
+        assert getattr(s, name).tobytes() == value.tobytes(), name
+    assert np.array_equal(s.work[:, [W_STATE, W_LOAD]], kept[0]) and np.array_equal(s.k[:, 0], kept[1])
+    assert s.pair_events[:, :2].tobytes() == kept[2].tobytes()
+    assert np.isnan(s.samples[:, 5:20]).all() and not np.isnan(s.samples[:, :5]).any()
+    assert np.array_equal(s.samples[:, 20:], samples[:, 20:]) and not alone.any()
 
 
 def test_a_chain_of_contacts_across_groups_is_redone_until_none_is_left():

@@ -42,7 +42,7 @@ def _swap(row, at, arr, save):
     return at + arr.shape[0]
 
 
-@kernel
+@kernel(inline="always")
 def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
     """Save the stepper into ``row`` (``save``), or put it back from there; returns the entries
     used (``snapshot_width``)."""

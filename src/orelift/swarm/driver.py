@@ -404,19 +404,22 @@ def start_all(y0, swarm):
         )  # fmt: skip
 
 
-@kernel(parallel=True)
+@kernel
 def save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone):
-    """Every particle's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``)."""
-    for i in prange(saved.shape[0]):
+    """Every particle's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``,
+    inlined: a call per particle that hands on the whole ``swarm`` took four times as long as the
+    copies; serial: inlined into a parallel loop, ``restore`` came out wrong)."""
+    for i in range(saved.shape[0]):
         save(i, saved[i], pair_saved, pair_first_saved, swarm)
         steps_before[i] = swarm.counters[i, C_STEPS]
         alone[i] = 0
 
 
-@kernel(parallel=True)
+@kernel
 def restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone):
-    """The particles marked in ``back`` put back to the macro step's start (``orelift.swarm.rollback.restore``)."""
-    for i in prange(back.shape[0]):
+    """The particles marked in ``back`` put back to the macro step's start
+    (``orelift.swarm.rollback.restore``, inlined; serial as ``save_all``)."""
+    for i in range(back.shape[0]):
         if back[i]:
             restore(i, saved[i], pair_saved, pair_first_saved, swarm)
             alone[i] = 0

@@ -10,6 +10,7 @@ and those records from the first one still open on.
 import numpy as np
 
 from orelift._jit import kernel
+from orelift.core.borrowed import borrowed
 from orelift.core.snapshot import exchange
 from orelift.core.snapshot import snapshot_width as stepper_width
 
@@ -21,7 +22,7 @@ def snapshot_width(swarm):
     return stepper_width(s.work[0], s.terms[0], s.hs[0], s.hist[0], s.counters[0]) + 1
 
 
-@kernel
+@kernel(inline="always")
 def _exchange(i, row, save, swarm):
     """Particle i's stepper (``orelift.core.snapshot``) and its count of pair records into
     ``row`` (``save``) or back."""
@@ -29,15 +30,15 @@ def _exchange(i, row, save, swarm):
     at = exchange(
         row,
         save,
-        s.p_all[i],
-        s.work[i],
-        s.k[i],
-        s.terms[i],
-        s.hs[i],
-        s.hist[i],
-        s.st[i],
-        s.counters[i],
-        s.events[i],
+        borrowed(s.p_all)[i],
+        borrowed(s.work)[i],
+        borrowed(s.k)[i],
+        borrowed(s.terms)[i],
+        borrowed(s.hs)[i],
+        borrowed(s.hist)[i],
+        borrowed(s.st)[i],
+        borrowed(s.counters)[i],
+        borrowed(s.events)[i],
     )
     if save:
         row[at] = s.n_pair_events[i]
@@ -55,7 +56,7 @@ def pair_rows_first(open_from, n_pair_events):
     return first
 
 
-@kernel
+@kernel(inline="always")
 def save(i, row, pair_rows, pair_first, swarm):
     """Keep particle i's stepper state in ``row`` and its pair records from ``open_from[i]`` on
     in ``pair_rows[pair_first[i]:pair_first[i + 1]]`` (``swarm``: ``orelift.swarm.state.Swarm``)."""
@@ -64,7 +65,7 @@ def save(i, row, pair_rows, pair_first, swarm):
         pair_rows[pair_first[i] + r] = swarm.pair_events[i, swarm.open_from[i] + r]
 
 
-@kernel
+@kernel(inline="always")
 def restore(i, row, pair_rows, pair_first, swarm):
     """Put particle i back as ``save`` kept it; the samples it wrote since are cleared."""
     i_out = swarm.st[i].i_out
