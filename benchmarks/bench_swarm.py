@@ -1,13 +1,15 @@
 """Cost of the swarm against the single particle, measured in one run on all cores.
 
-    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--impact-step verlet] [--json]
+    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--impact-step verlet]
+        [--contact-steps 100] [--json]
 
 The paper's particle (d = 0.015 m, beta = 2) in a 1 m periodic section of the riser (D = 0.1 m),
 f D/U = 0.15, A/D = 1, for ``--periods`` periods; above 500 particles the section grows to keep
 500 per metre (11 % solids: 2000 particles in 1 m would be 45 %, beyond random placement). The
 fluid forces are held through the contact steps (``solver.contact_fluid_forces = "held"``;
 ``--every-stage`` evaluates them at every stage; ``--impact-step verlet`` steps the wall impacts,
-the single particle's too, by the multirate step). Per count: integration wall time
+the single particle's too, by the multirate step; ``--contact-steps`` sets solver.contact_steps,
+t_c/N, for the single particle too). Per count: integration wall time
 (``SwarmResult.timing["integrate_s"]``, warm: the kernel is compiled by a first small run),
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved (and those redone for a
@@ -93,10 +95,12 @@ def main() -> None:
         "--flux-repeats", type=int, default=1, help="pairs of N = 500 runs, velocity and flux mode"
     )
     ap.add_argument("--impact-step", choices=["dormand_prince", "verlet"], default="dormand_prince")
+    ap.add_argument("--contact-steps", type=int, default=100, help="solver.contact_steps (t_c/N)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     fluid = "every_stage" if args.every_stage else "held"
     SETTINGS["solver.impact_step"] = args.impact_step
+    SETTINGS["solver.contact_steps"] = args.contact_steps
     run(2, 1.0, fluid)  # compile (or load) the kernels
     lone = load_case(None, {**BASE, **SETTINGS, "run.periods": args.periods})
     simulate(lone)  # warm
@@ -140,6 +144,7 @@ def main() -> None:
         "periods": args.periods,
         "contact_fluid_forces": fluid,
         "impact_step": args.impact_step,
+        "contact_steps": args.contact_steps,
         "single_particle_core_s_per_period": single,
         "single_particle_runs_s": singles,
         "rows": rows,
@@ -151,7 +156,10 @@ def main() -> None:
     if args.json:
         print(json.dumps(report, indent=2))
         return
-    print(f"single-particle core: {1e3 * single:.2f} ms per period; fluid forces in contact steps: {fluid}")
+    print(
+        f"single-particle core: {1e3 * single:.2f} ms per period; fluid forces in contact steps: {fluid}; "
+        f"impacts by {args.impact_step} at t_c/{args.contact_steps}"
+    )
     print(
         f"{'N':>6} {'phi':>6} {'wall s':>8} {'steps/s/core':>13} {'in groups':>9} {'wall c.':>8} {'pair c.':>8} "
         f"{'cost/single':>11}"

@@ -190,11 +190,20 @@ def test_coarse_contact_step_is_reported():
         )
     )
     assert not r.events["step_ok"].any()
-    assert r.warnings and "t_c/50" in r.warnings[0]
-    fine = simulate(
-        load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 21, "run.averaging_periods": 20})
-    )
-    assert fine.events["step_ok"].all() and not fine.warnings
+    assert r.warnings and "t_c/30" in r.warnings[0]
+    for steps in (100, 30):  # t_c/30: every contact check passes there (tests/test_impact_step.py)
+        fine = simulate(
+            load_case(
+                None,
+                {
+                    "riser.motion.frequency": 1.5,
+                    "run.periods": 21,
+                    "run.averaging_periods": 20,
+                    "solver.contact_steps": steps,
+                },
+            )
+        )
+        assert fine.events["step_ok"].all() and not fine.warnings
 
 
 def test_validate_command_contact_group(tmp_path):

@@ -33,10 +33,12 @@ def test_hermite_stages_make_the_dense_output_the_cubic_hermite_interpolant():
     np.testing.assert_allclose(out, y1, rtol=0, atol=1e-13)
 
 
-def test_multirate_impacts_pass_the_contact_benchmarks():
+@pytest.mark.parametrize("contact_steps", [100, 30])
+def test_multirate_impacts_pass_the_contact_benchmarks(contact_steps):
     """Hertz overlap, force and contact time within 1 %, rebound/impact = e +- 0.002 for every e
-    in both dashpot modes at every speed, and no oblique frictional impact gaining energy."""
-    checks = contact.multirate()
+    in both dashpot modes at every speed, and no oblique frictional impact gaining energy: at the
+    default t_c/100 and at t_c/30 (worst rebound error 1.2e-4 and 8.1e-4 measured)."""
+    checks = contact.multirate(contact_steps)
     assert len(checks) == 4 + 30 + 18
     assert not [(c.name, c.case, c.obtained) for c in checks if not c.passed]
 
@@ -45,7 +47,7 @@ def test_multirate_impacts_pass_the_contact_benchmarks():
 @pytest.mark.parametrize("e", [0.2, 0.8])
 def test_multirate_restitution_converges_with_the_contact_step(mode, e):
     """The restitution's error against Dormand-Prince at t_c/400 shrinks from t_c/50 to t_c/200
-    and is below 3e-4 at the default t_c/100 (measured 1.3e-5 to 2.4e-4)."""
+    and is below 3e-4 at the default t_c/100 (measured 1.3e-5 to 1.2e-4)."""
     settings = {"contact.restitution": e, "contact.normal_force": mode}
     ref = simulate(contact.impact_case(contact.ALUMINA, 3.9, **settings, **{"solver.contact_steps": 400}))
     runs = simulate_many(

@@ -212,6 +212,20 @@ def test_head_on_pair_restitution_and_momentum(speed, normal_force, solver):
     assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()  # equal masses
 
 
+@pytest.mark.parametrize("normal_force", ["clipped", "attractive"])
+@pytest.mark.parametrize("restitution", [0.2, 0.76])
+def test_head_on_pair_restitution_by_the_multirate_step_at_t_c_over_30(restitution, normal_force):
+    """At a third of the default contact steps the multirate pair impact still keeps e +- 0.002
+    and the momentum to 1e-12 (its onset and close by Dormand-Prince, ``in_verlet_phase``)."""
+    for speed in (0.1, 2.0):
+        _, res = head_on(speed, restitution, normal_force, **VERLET, **{"solver.contact_steps": 30})
+        (row,) = res.pair_contacts.itertuples()
+        assert row.rebound_normal_speed / row.impact_normal_speed == pytest.approx(restitution, abs=0.002)
+        assert row.steps < 80
+        vz = res.dataset["vz"].to_numpy()
+        assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()
+
+
 @pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
 def test_a_member_that_cannot_reach_an_impact_waits_it_out_alone(solver):
     """A third sphere 0.1 mm beside one of a head-on pair, moving off sideways at 0.5 m/s, is in

@@ -42,7 +42,9 @@ EVENT_COLUMNS = {
     ),
     "restitution": ("restitution", "1", "restitution the dashpot was set for at this impact"),
 }
-STEP_GUARD = 50  # a contact step above t_c / 50 is reported (LIGGGHTS' fix check/timestep/gran)
+# a contact step above t_c / 30 is reported (as LIGGGHTS' fix check/timestep/gran does above its
+# fraction of the Hertz time): the coarsest at which both impact steps pass every contact check
+STEP_GUARD = 30
 WALL_LOAD_COLUMNS = {
     # name: (units, description), derived per contact by ``wall_load``
     "theta": (
@@ -124,7 +126,7 @@ def events_table(case: Case, events: np.ndarray) -> pd.DataFrame:
 
 
 def step_warnings(events) -> list[str]:
-    """One warning per run whose contact steps exceeded t_c/50 (the contact is under-resolved);
+    """One warning per run whose contact steps exceeded t_c/STEP_GUARD (under-resolved contacts);
     ``events``: the contacts' columns (a table or ``event_columns``)."""
     ok = np.asarray(events["step_ok"])
     if ok.all():

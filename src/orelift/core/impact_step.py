@@ -19,6 +19,16 @@ FLUID_EVERY = 10
 # an impact's first steps stay Dormand-Prince steps under error control: the dashpot's
 # delta^(1/4) onset (eq. 19) would leave a fixed step an error of order h^(5/4)
 ONSET_STEPS = 3
+# and its last, once the overlap is back below this fraction of its peak: the same delta^(1/4)
+# where the contact ends
+CLOSING_OVERLAP = 0.1
+
+
+@kernel(inline="always")
+def in_verlet_phase(ev, overlap_now):
+    """Whether the impact of the open contact ``ev``, at ``overlap_now``, is past its first
+    ``ONSET_STEPS`` steps and not yet back below ``CLOSING_OVERLAP`` of its peak overlap."""
+    return ev.steps >= ONSET_STEPS and overlap_now >= CLOSING_OVERLAP * ev.max_overlap
 
 
 @kernel(inline="always")

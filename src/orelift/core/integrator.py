@@ -20,7 +20,7 @@ from orelift.core.contact_record import in_impact, record_close, record_open, re
 from orelift.core.dispersion import N_WALK, walk_on, walk_start
 from orelift.core.dopri import N_STAGES, C, dense, dense_rows, stage_state
 from orelift.core.geometry import wall
-from orelift.core.impact_step import FLUID_EVERY, ONSET_STEPS, impact_step
+from orelift.core.impact_step import FLUID_EVERY, impact_step, in_verlet_phase
 from orelift.core.params import (
     N_STATE,
     N_TERMS,
@@ -575,7 +575,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         )
         if stop:
             break
-        by_verlet = verlet and impact and not step_fixed and events[n_ev - 1].steps >= ONSET_STEPS
+        by_verlet = verlet and impact and not step_fixed and in_verlet_phase(events[n_ev - 1], d_cur)
         if by_verlet:
             fresh = int(events[n_ev - 1].steps) % FLUID_EVERY == 0
             impact_step(t, y, h, k, p, o, motion, terms, ynew, hist, hs, load, fresh)

@@ -527,7 +527,7 @@ def _step_error(t, grp, rtol, atol, g):
 def _step_limit(h, t, grp, h_free, n_steps_contact, g):
     """The step from t: at most h and the free-flight limit, and t_c/N through the impact of each
     open contact. Returns (the step, whether a contact is open, whether one is in its impact,
-    whether one is in its impact's first ``ONSET_STEPS``)."""
+    whether one is in its impact's onset or close, Dormand-Prince steps: ``in_verlet_phase``)."""
     h = min(h, h_free)
     contact = impact = onset = False
     for m in range(grp.members.shape[0]):
@@ -538,7 +538,7 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
                 impact = True
-                onset = onset or ev.steps < impact_step.ONSET_STEPS
+                onset = onset or not impact_step.in_verlet_phase(ev, g.wall_in[m])
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
             contact = True
@@ -546,7 +546,7 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
                 impact = True
-                onset = onset or ev.steps < impact_step.ONSET_STEPS
+                onset = onset or not impact_step.in_verlet_phase(ev, g.pair_in[q])
     return h, contact, impact, onset
 
 

@@ -201,11 +201,12 @@ def riser_step_convergence():
     return checks
 
 
-def multirate() -> list[Check]:
-    """The impact checks again with impacts by the multirate step (``VERLET``): Hertz overlap,
-    force and contact time, restitution in both dashpot modes, no energy gained."""
-    checks = elastic("hertz_alumina_verlet", ALUMINA, 3.9, **VERLET)
-    return checks + restitution(name="restitution_verlet", **VERLET) + energy(name="energy_verlet", **VERLET)
+def multirate(contact_steps: int = 100) -> list[Check]:
+    """The impact checks again with impacts by the multirate step (``VERLET``) at t_c/contact_steps:
+    Hertz overlap, force and contact time, restitution in both dashpot modes, no energy gained."""
+    extra = {**VERLET, "solver.contact_steps": contact_steps}
+    checks = elastic("hertz_alumina_verlet", ALUMINA, 3.9, **extra)
+    return checks + restitution(name="restitution_verlet", **extra) + energy(name="energy_verlet", **extra)
 
 
 def run_all() -> tuple[list[Check], dict]:
