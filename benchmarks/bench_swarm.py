@@ -14,7 +14,9 @@ t_c/N, for the single particle too). Per count: integration wall time
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved (and those redone for a
 contact between groups), and the cost per particle and period relative to the single-particle
-core (``orelift.simulate``, the median of five runs before the rows and five after). With 50,
+core (``orelift.simulate``, the median of five runs before the rows and five after), and the
+free-flight steps (those outside a wall or pair contact) per particle and period relative to the single
+particle's: where the swarm's cost beyond its contacts is. With 50,
 500 and 2000 among the counts, 50 and 200 particles also run at 11 % (0.1 and 0.4 m sections):
 the growth from 50 to 2000 at a fixed solids fraction. The anchor beside the steps per core: a
 LAMMPS granular chute flow runs about 2e7 particle-steps/s/core with simple Hooke contacts and no
@@ -63,12 +65,17 @@ def run(
     res = simulate_swarm(case)
     t = res.timing
     cores = numba.get_num_threads()
+    # particle-steps inside a contact: the wall contacts' and both partners' of each pair contact
+    in_contact = t["contact_steps"] + 2 * int(res.pair_contacts["steps"].sum())
     return {
         "particles": count,
         "status": res.status,
         "solids_fraction": res.metrics["solids_fraction"] if res.metrics else None,
         "wall_s": t["integrate_s"],
         "particle_steps": t["particle_steps"],
+        "contact_steps": in_contact,
+        "rhs_evaluations": t["rhs_evaluations"],
+        "free_flight_steps_per_particle_period": (t["particle_steps"] - in_contact) / count / periods,
         "particle_steps_per_s": t["particle_steps"] / t["integrate_s"],
         "particle_steps_per_s_per_core": t["particle_steps"] / t["integrate_s"] / cores,
         "section_length_m": case.swarm.length,
@@ -103,7 +110,8 @@ def main() -> None:
     SETTINGS["solver.contact_steps"] = args.contact_steps
     run(2, 1.0, fluid)  # compile (or load) the kernels
     lone = load_case(None, {**BASE, **SETTINGS, "run.periods": args.periods})
-    simulate(lone)  # warm
+    lone_timing = simulate(lone).timing  # warm
+    lone_free = (lone_timing["steps"] - lone_timing["contact_steps"]) / args.periods
     singles = [simulate(lone).timing["integrate_s"] for _ in range(5)]
     rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
     by_n = {r["particles"]: r for r in rows}
@@ -132,6 +140,7 @@ def main() -> None:
     single = statistics.median(singles) / args.periods
     for r in rows + fixed:
         r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
+        r["free_flight_steps_relative_to_single"] = r["free_flight_steps_per_particle_period"] / lone_free
     growth = None
     if fixed:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
         growth = {
@@ -147,6 +156,7 @@ def main() -> None:
         "contact_steps": args.contact_steps,
         "single_particle_core_s_per_period": single,
         "single_particle_runs_s": singles,
+        "single_particle_free_flight_steps_per_period": lone_free,
         "rows": rows,
         "growth": growth,
         "rows_at_11_percent": fixed,
@@ -162,13 +172,14 @@ def main() -> None:
     )
     print(
         f"{'N':>6} {'phi':>6} {'wall s':>8} {'steps/s/core':>13} {'in groups':>9} {'wall c.':>8} {'pair c.':>8} "
-        f"{'cost/single':>11}"
+        f"{'cost/single':>11} {'free/single':>11}"
     )
     for r in rows:
         print(
             f"{r['particles']:>6} {r['solids_fraction'] or 0:>6.3f} {r['wall_s']:>8.2f} "
             f"{r['particle_steps_per_s_per_core']:>13.3g} {r['steps_in_groups_share']:>9.2f} {r['wall_contacts']:>8} "
-            f"{r['pair_contacts']:>8} {r['cost_relative_to_single']:>11.2f}"
+            f"{r['pair_contacts']:>8} {r['cost_relative_to_single']:>11.2f} "
+            f"{r['free_flight_steps_relative_to_single']:>11.1f}"
         )
     if growth:
         print(

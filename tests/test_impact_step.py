@@ -70,7 +70,7 @@ def test_multirate_restitution_converges_with_the_contact_step(mode, e):
 
 def test_multirate_collision_case_agrees_at_a_third_of_the_evaluations():
     """On the riser's collision case (80 contacts, three quarters of the steps in contact) the
-    multirate step takes fewer than half the right-hand sides (35 853 of 91 247 measured) and
+    multirate step takes fewer than half the right-hand sides (37 533 of 91 247 measured) and
     the metrics stay within 2e-5 of the Dormand-Prince run (4.8e-6 measured)."""
     full = simulate(load_case(None, COLLISION))
     multi = simulate(load_case(None, {**COLLISION, **contact.VERLET}))
