@@ -65,17 +65,15 @@ def run(
     res = simulate_swarm(case)
     t = res.timing
     cores = numba.get_num_threads()
-    # particle-steps inside a contact: the wall contacts' and both partners' of each pair contact
-    in_contact = t["contact_steps"] + 2 * int(res.pair_contacts["steps"].sum())
     return {
         "particles": count,
         "status": res.status,
         "solids_fraction": res.metrics["solids_fraction"] if res.metrics else None,
         "wall_s": t["integrate_s"],
         "particle_steps": t["particle_steps"],
-        "contact_steps": in_contact,
+        "contact_steps": t["contact_steps"],
         "rhs_evaluations": t["rhs_evaluations"],
-        "free_flight_steps_per_particle_period": (t["particle_steps"] - in_contact) / count / periods,
+        "free_flight_steps_per_particle_period": (t["particle_steps"] - t["contact_steps"]) / count / periods,
         "particle_steps_per_s": t["particle_steps"] / t["integrate_s"],
         "particle_steps_per_s_per_core": t["particle_steps"] / t["integrate_s"] / cores,
         "section_length_m": case.swarm.length,

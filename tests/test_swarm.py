@@ -222,6 +222,7 @@ def test_head_on_pair_restitution_by_the_multirate_step_at_t_c_over_30(restituti
         (row,) = res.pair_contacts.itertuples()
         assert row.rebound_normal_speed / row.impact_normal_speed == pytest.approx(restitution, abs=0.002)
         assert row.steps < 80
+        assert res.timing["contact_steps"] == 2 * row.steps  # both partners' steps in the contact
         vz = res.dataset["vz"].to_numpy()
         assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()
 

@@ -527,9 +527,10 @@ def _step_error(t, grp, rtol, atol, g):
 def _step_limit(h, t, grp, h_free, n_steps_contact, g):
     """The step from t: at most h and the free-flight limit, and t_c/N through the impact of each
     open contact. Returns (the step, whether a contact is open, whether one is in its impact,
-    whether one is in its impact's onset or close, Dormand-Prince steps: ``in_verlet_phase``)."""
+    whether one is at its impact's edge, its onset or close, stepped by Dormand-Prince:
+    ``impact_step.in_verlet_phase``)."""
     h = min(h, h_free)
-    contact = impact = onset = False
+    contact = impact = edge = False
     for m in range(grp.members.shape[0]):
         if g.wall_open[m]:
             contact = True
@@ -538,7 +539,7 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
                 impact = True
-                onset = onset or not impact_step.in_verlet_phase(ev, g.wall_in[m])
+                edge = edge or not impact_step.in_verlet_phase(ev, g.wall_in[m])
     for q in range(grp.pairs.shape[0]):
         if g.pair_rec[q] >= 0:
             contact = True
@@ -546,8 +547,8 @@ def _step_limit(h, t, grp, h_free, n_steps_contact, g):
             if in_impact(ev, t):
                 h = min(h, ev.t_hertz / n_steps_contact)
                 impact = True
-                onset = onset or not impact_step.in_verlet_phase(ev, g.pair_in[q])
-    return h, contact, impact, onset
+                edge = edge or not impact_step.in_verlet_phase(ev, g.pair_in[q])
+    return h, contact, impact, edge
 
 
 @kernel(inline="always")
@@ -878,11 +879,11 @@ def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace)
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
     released[:] = False
     while t < t1 and code == status.OK:
-        h, contact_step, impact, onset = _step_limit(h, t, grp, h_free, n_steps_contact, g)
+        h, contact_step, impact, edge = _step_limit(h, t, grp, h_free, n_steps_contact, g)
         h_uncut = h
         h = min(h, t1 - t)
         hold = hold_option and contact_step  # ``solver.contact_fluid_forces``
-        by_verlet = verlet and impact and not onset  # ``solver.impact_step``
+        by_verlet = verlet and impact and not edge  # ``solver.impact_step``
         if by_verlet:
             _verlet_stages(t, h, grp, g, n_verlet % impact_step.FLUID_EVERY == 0)
             err = 0.0

@@ -452,7 +452,8 @@ def finish_swarm(
         "integrate_s": wall,
         "particle_steps": int(counters[:, C_STEPS].sum()),
         "rhs_evaluations": int(counters[:, C_RHS].sum()),
-        "contact_steps": int(counters[:, C_CONTACT_STEPS].sum()),
+        # particle-steps inside a wall contact, and inside a pair contact for both partners
+        "contact_steps": int(counters[:, C_CONTACT_STEPS].sum()) + 2 * int(pairs["steps"].sum()),
         "wall_contacts": len(walls),
         "pair_contacts": len(pairs),
         "macro_steps": int(diagnostics[D_MACRO_STEPS]),
