@@ -101,7 +101,7 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
         length=LENGTH,
     )
     code = advance_cluster(
-        0.0, t_end, np.array([0, 1]), np.array([[0, 1]]), swarm, np.zeros(2, dtype=np.int64), True
+        0.0, t_end, np.array([0, 1]), np.array([[0, 1]]), swarm, np.zeros(2, dtype=np.int64), True, 0.0
     )
     assert code == 0 and group["st"][0]["t"] == alone["st"][0]["t"] == t_end
     n_ev = int(alone["st"][0]["n_ev"])

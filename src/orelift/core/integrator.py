@@ -68,9 +68,10 @@ WALL_RECORD = np.dtype(
 
 # the rows of a stepper's working array ``work``: the state, the trial state, the stage state (then
 # the error estimate), a dense-output buffer, a scratch derivative, the contact load of the step
-# (``_dopri_step``)
-W_STATE, W_TRIAL, W_STAGE, W_DENSE, W_SCRATCH, W_LOAD = range(6)
-N_WORK = 6
+# (``_dopri_step``), and the state and first stage at the start of a step that ran past its
+# stop (``advance`` with st.overrun: the pending step that ``rewind`` cuts back)
+W_STATE, W_TRIAL, W_STAGE, W_DENSE, W_SCRATCH, W_LOAD, W_PEND_Y, W_PEND_K0 = range(8)
+N_WORK = 8
 
 # counters returned alongside the status
 (C_STEPS, C_REJECTED, C_RHS, C_CONTACT_STEPS) = range(4)
@@ -235,6 +236,9 @@ STEPPER = np.dtype(
         ("fluid_at_t", np.int64),  # 1 when the held fluid forces are those at t
         ("code", np.int64),  # the status (``orelift.core.status``)
         ("soft", np.float64),  # how far t_stop may move to end a step there (the walk's intervals); 0: not
+        ("overrun", np.float64),  # the latest end of a free-flight step run past t_stop; 0: none may
+        ("pend_t0", np.float64),  # the start of the last step, where it ran past its stop
+        ("pend_h", np.float64),  # its length; 0: the last step ended at the stop (nothing pending)
     ]
 )
 STEPPER_TYPE = numba.from_dtype(STEPPER)
@@ -385,17 +389,20 @@ def first_stage(t, p, o, motion, hist, work, k, terms, hs, st):
 
 
 @kernel(inline="always")
-def _step_length(h, t, t_stop, soft, o, step_fixed, in_phase, impact, touching, h_contact):
+def _step_length(h, t, t_stop, soft, overrun, o, step_fixed, in_phase, impact, touching, h_contact):
     """The trial step from t: the paper's fixed contact step, t_c/N in an impact or while
     approaching the wall, else the error-controlled h (at most the free-flight limit); cut to
     end at t_stop, or with ``soft`` (st.soft) a little early or a whole step late rather than on
-    a sliver. Returns (h, the step before the cut, whether to stop at t instead)."""
+    a sliver, or in free flight with ``overrun`` (st.overrun) not cut, up to that time. Returns
+    (h, the step before the cut, whether to stop at t instead)."""
     if step_fixed:
         h = o.h_contact_fixed
     elif in_phase and (impact or not touching):
         h = min(h, h_contact)
     else:
         h = min(h, o.h_free)
+    if overrun > 0.0 and not in_phase:
+        return min(h, overrun - t), 0.0, False  # nothing cut: the controller's next step stands
     h_uncut = h
     early = t_stop - t
     if h > early:
@@ -557,7 +564,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
     verlet = o.impact_verlet == 1  # impacts by the multirate step (``orelift.core.impact_step``)
     after_verlet = False  # the last step was one: k[0] is its end's derivative at the predicted state
 
-    t, h, h_contact, soft = st.t, st.h, st.h_contact, st.soft
+    t, h, h_contact, soft, overrun = st.t, st.h, st.h_contact, st.soft, st.overrun
     in_phase, touching = st.in_phase != 0, st.touching != 0
     n_ev, i_out, d_cur = st.n_ev, st.i_out, st.d_cur
     fluid_at_t = st.fluid_at_t != 0
@@ -571,7 +578,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         step_fixed = fixed and in_phase
         impact = touching and in_impact(events[n_ev - 1], t)
         h, h_uncut, stop = _step_length(
-            h, t, t_stop, soft, o, step_fixed, in_phase, impact, touching, h_contact
+            h, t, t_stop, soft, overrun, o, step_fixed, in_phase, impact, touching, h_contact
         )
         if stop:
             break
@@ -614,6 +621,10 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         theta_cut, enter, leave, start_at, end_at = _wall_crossings(
             t, h, y, ynew, k, d_cur, d_new, p, o, motion, in_phase, touching, buf, cs
         )
+        past = overrun > 0.0 and t + h > t_stop  # a free-flight step run past the stop
+        at_stop = past and enter and t + theta_cut * h > t_stop  # its contact lies beyond: cut at the stop
+        if at_stop:
+            theta_cut, enter, start_at = (t_stop - t) / h, False, -1.0
         if start_at >= 0.0 and n_ev < events.shape[0]:
             dense(y, k, h, start_at, buf)
             h_contact = open_record(events[n_ev], t + start_at * h, buf, p, o, motion)
@@ -622,7 +633,7 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         elif start_at >= 0.0:
             code = status.EVENT_OVERFLOW
             break
-        t_new = t + theta_cut * h
+        t_new = t_stop if at_stop else t + theta_cut * h
         i_out, sampled_fluid = _sample_step(
             t, h, t_new, i_out, y, k, p, o, motion, in_phase, terms, hist, hs, t_out, samples, buf, buf2
         )
@@ -644,17 +655,55 @@ def advance(t_stop, p, o, motion, t_out, samples, events, counters, hist, work, 
         counters[C_STEPS] += 1
         if in_phase:
             counters[C_CONTACT_STEPS] += 1
+        st.pend_h = 0.0
+        if past and not at_stop:  # pending: kept for ``rewind``
+            work[W_PEND_Y, :] = y
+            work[W_PEND_K0, :] = k[0]
+            st.pend_t0, st.pend_h = t, h
         y[:] = ynew
         t = t_new
         d_cur = d_new
         if enter or leave:
             in_phase = enter
-        h = _next_stage(t, y, h, err, rejected, p, o, motion, in_phase, enter or leave, step_fixed,
+        changed = enter or leave or at_stop  # at_stop: cut on the dense output, the first stage afresh
+        h = _next_stage(t, y, h, err, rejected, p, o, motion, in_phase, changed, step_fixed,
                         h_contact, terms, k, hist, hs, load, counters)  # fmt: skip
-        fluid_at_t = enter or leave or not sampled_fluid
-        after_verlet = by_verlet and not (enter or leave)
+        fluid_at_t = changed or not sampled_fluid
+        after_verlet = by_verlet and not changed
         rejected = False
 
     if t >= t_stop and h < h_uncut:  # the cut step: the next call goes on at the length before it
         h = h_uncut
     store(st, t, h, h_contact, in_phase, touching, n_ev, i_out, d_cur, fluid_at_t, code)
+
+
+@kernel
+def pending_state(t, work, k, st, out):
+    """The state at t (st.t >= t) into ``out``: the stepper's, or where its last step ran past
+    t (``advance`` with st.overrun), that step's dense output at t."""
+    if st.pend_h == 0.0 or st.t <= t:
+        out[:] = work[W_STATE]
+        return
+    for i in range(out.shape[0]):  # the step's own first stage in row 0 for a moment
+        k[0, i], work[W_PEND_K0, i] = work[W_PEND_K0, i], k[0, i]
+    dense(work[W_PEND_Y], k, st.pend_h, (t - st.pend_t0) / st.pend_h, out)
+    for i in range(out.shape[0]):
+        k[0, i], work[W_PEND_K0, i] = work[W_PEND_K0, i], k[0, i]
+
+
+@kernel
+def rewind(t, p, o, motion, t_out, hist, work, k, terms, hs, st, counters):
+    """Cut the stepper's pending step (one that ran past its stop, ``advance`` with st.overrun)
+    back at t by its dense output, as the step cut at a contact's start is: the state at t, the
+    first stage afresh there, the samples after t to be written again. Nothing else a step in
+    free flight changes is left behind it (without the history force, which commits each step)."""
+    if st.pend_h == 0.0 or st.t <= t:
+        return
+    pending_state(t, work, k, st, work[W_TRIAL])
+    work[W_STATE, :] = work[W_TRIAL, :]
+    st.t, st.pend_h = t, 0.0
+    st.d_cur = overlap(t, work[W_STATE], p, o, motion)
+    while st.i_out > 0 and t_out[st.i_out - 1] > t:
+        st.i_out -= 1
+    first_stage(t, p, o, motion, hist, work, k, terms, hs, st)
+    counters[C_RHS] += 1

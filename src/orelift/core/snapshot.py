@@ -4,13 +4,14 @@ would have from where it was saved (the swarm redoes macro steps so, ``orelift.s
 
 Saved: the stepper's record (``STEPPER``), the state, the first stage and the contact load at the step
 start, the held force terms, the history state and modes, the counters, the open wall contact
-record (those before it are closed for good) and the dashpot constant p.cn (the one parameter
-a step changes: the wet contact model sets it per impact).
+record (those before it are closed for good), the dashpot constant p.cn (the one parameter
+a step changes: the wet contact model sets it per impact), and a pending step (one run past its
+stop: its start's state and stages, ``orelift.core.integrator.rewind``).
 """
 
 from orelift._jit import kernel
 from orelift.core.borrowed import record_words
-from orelift.core.integrator import STEPPER, W_LOAD, W_STATE, WALL_RECORD
+from orelift.core.integrator import STEPPER, W_LOAD, W_PEND_K0, W_PEND_Y, W_STATE, WALL_RECORD
 
 # the records' 8-byte fields (``orelift.core.borrowed.record_words``)
 STEPPER_WORDS, WALL_RECORD_WORDS = STEPPER.itemsize // 8, WALL_RECORD.itemsize // 8
@@ -20,7 +21,7 @@ STEPPER_WORDS, WALL_RECORD_WORDS = STEPPER.itemsize // 8, WALL_RECORD.itemsize /
 def snapshot_width(work, terms, hs, hist, counters):
     """Entries of a snapshot of the stepper with these arrays (one particle's)."""
     return (
-        3 * work.shape[1]
+        11 * work.shape[1]
         + terms.size
         + hs.shape[0]
         + hist.size
@@ -66,4 +67,10 @@ def exchange(row, save, p, work, k, terms, hs, hist, st, counters, events):
         row[at] = p.cn
     else:
         p.cn = row[at]
-    return at + 1
+    at += 1
+    if st.pend_h != 0.0:  # a pending step: its start and its stages (the last row 0 is k[0] above)
+        at = _swap(row, at, work[W_PEND_Y], save)
+        at = _swap(row, at, work[W_PEND_K0], save)
+        for s in range(1, k.shape[0]):
+            at = _swap(row, at, k[s], save)
+    return at

@@ -32,6 +32,7 @@ from orelift.core.integrator import (
     may_touch,
     open_record,
     outputs_until,
+    rewind,
     sample,
     sample_rows,
     store,
@@ -943,7 +944,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace)
         args = (g.pair_rec, g.wall_open, g.wall_in, radii, p_all, o, motion, length, released)
         if accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, g.yy, g.k[0], members, pairs, *args):
             break
-        if park and (started or accepted % RELEASE_EVERY == 0):  # members that can wait out an impact
+        if park and (started or accepted % RELEASE_EVERY == 1):  # members that can wait out an impact
             t_park = min(t1, _impact_end(t, grp, g))
             if t_park > t and releasable_members(t, t_park, g.yy, g.k[0], members, pairs, *args):
                 t_stop = t_park
@@ -1021,28 +1022,41 @@ def own_stepper_first_stage(t, i, swarm):
 
 
 @kernel
-def own_stepper_advance(t_stop, i, swarm):
+def own_stepper_advance(t_stop, i, swarm, overrun):
     """Particle i on its own stepper to t_stop (``orelift.core.integrator.advance`` on its rows of
-    ``swarm``); returns its status code."""
+    ``swarm``), its last free-flight step run past t_stop up to ``overrun`` (0: cut at t_stop);
+    returns its status code."""
     s = swarm
+    s.st[i].overrun = overrun
     advance(
         t_stop, s.p_all[i], s.o[0], s.motion, s.t_out, s.samples[i], s.events[i], s.counters[i], s.hist[i],
         s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
     )  # fmt: skip
+    s.st[i].overrun = 0.0
     return s.st[i].code
 
 
 @kernel
-def _alone_to(t, t_stop, members, marked, swarm, alone):
-    """The ``marked`` members from t to t_stop on their own steppers (``alone[i]`` receives the
-    steps member i took so). Returns the status code."""
+def own_stepper_rewind(t, i, swarm):
+    """Particle i's pending step (run past an earlier stop) cut back at t
+    (``orelift.core.integrator.rewind`` on its rows of ``swarm``)."""
+    s = swarm
+    rewind(t, s.p_all[i], s.o[0], s.motion, s.t_out, s.hist[i], s.work[i], s.k[i], s.terms[i], s.hs[i], s.st[i],
+           s.counters[i])  # fmt: skip
+
+
+@kernel
+def _alone_to(t, t_stop, members, marked, swarm, alone, overrun):
+    """The ``marked`` members from t to t_stop on their own steppers, their last free-flight
+    steps run on up to ``overrun`` (0: cut at t_stop; ``alone[i]`` receives the steps member i
+    took so). Returns the status code."""
     code = status.OK
     for m in range(members.shape[0]):
         if marked[m]:
             i = members[m]
             own_stepper_first_stage(t, i, swarm)
             before = swarm.counters[i, C_STEPS]
-            own_code = own_stepper_advance(t_stop, i, swarm)
+            own_code = own_stepper_advance(t_stop, i, swarm, overrun)
             alone[i] += swarm.counters[i, C_STEPS] - before
             if own_code != status.OK:
                 code = own_code
@@ -1063,9 +1077,9 @@ def _kept(members, pairs, keep):
 
 
 @kernel
-def _segments(t, t1, members, pairs, swarm, alone, together, park):
+def _segments(t, t1, members, pairs, swarm, alone, together, park, overrun):
     """The group from t towards t1 by ``_segment``s: a member that no other can reach any more
-    goes on alone to t1, the others together. Returns (status code, time reached, the members
+    goes on alone to t1 (its last step run on up to ``overrun``), the others together. Returns (status code, time reached, the members
     and pairs left together, and where a segment stopped for an impact (``park``): the members
     that wait it out and the impact's end, else t1)."""
     released = np.zeros(members.shape[0], dtype=np.bool_)
@@ -1077,7 +1091,7 @@ def _segments(t, t1, members, pairs, swarm, alone, together, park):
         n_left = members.shape[0] - released.sum()
         if n_left == 1:  # the last one goes on alone too
             released[:] = True
-        code = _alone_to(t, t1, members, released, swarm, alone)
+        code = _alone_to(t, t1, members, released, swarm, alone, overrun)
         if code != status.OK or n_left <= 1:
             return code, t1, members, pairs, released, t1
         members, pairs = _kept(members, pairs, ~released)
@@ -1085,11 +1099,12 @@ def _segments(t, t1, members, pairs, swarm, alone, together, park):
 
 
 @kernel
-def advance_cluster(t0, t1, members, pairs, swarm, alone, together):
+def advance_cluster(t0, t1, members, pairs, swarm, alone, together, overrun):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
     as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
     (``releasable_members``) goes on alone with its own stepper
-    (``orelift.core.integrator.advance``) to t1, and one that no other can reach before an
+    (``orelift.core.integrator.advance``) to t1, its last step run on up to ``overrun`` (0: cut
+    at t1), and one that no other can reach before an
     impact in the group ends waits it out alone and rejoins the group there, so that a member
     near a contact is not stepped at t_c/N for it, unless ``together``; ``alone[i]`` receives the
     steps member i took alone. Returns the status code."""
@@ -1098,16 +1113,17 @@ def advance_cluster(t0, t1, members, pairs, swarm, alone, together):
     t = t0
     while True:
         code, t, members, pairs, parked, t_park = _segments(
-            t, t1, members, pairs, swarm, alone, together, True
+            t, t1, members, pairs, swarm, alone, together, True, overrun
         )
         if code != status.OK or t >= t1:
             return code
-        code = _alone_to(t, t_park, members, parked, swarm, alone)
+        code = _alone_to(t, t_park, members, parked, swarm, alone, 0.0)
         in_impact_members, in_impact_pairs = _kept(members, pairs, ~parked)
         if code == status.OK and in_impact_members.shape[0] == 1:
-            code = _alone_to(t, t_park, in_impact_members, np.ones(1, dtype=np.bool_), swarm, alone)
+            code = _alone_to(t, t_park, in_impact_members, np.ones(1, dtype=np.bool_), swarm, alone, 0.0)
         elif code == status.OK:
-            code = _segments(t, t_park, in_impact_members, in_impact_pairs, swarm, alone, together, False)[0]
+            args = (swarm, alone, together, False, 0.0)
+            code = _segments(t, t_park, in_impact_members, in_impact_pairs, *args)[0]
         if code != status.OK:
             return code
         t = t_park

@@ -22,6 +22,7 @@ from orelift.core.integrator import (
     C_STEPS,
     W_STATE,
     interval_slack,
+    pending_state,
     start,
 )
 from orelift.swarm.cluster import (
@@ -30,6 +31,7 @@ from orelift.swarm.cluster import (
     open_pair_record,
     own_stepper_advance,
     own_stepper_first_stage,
+    own_stepper_rewind,
 )
 from orelift.swarm.neighbours import image_dz, largest_drift, neighbour_pairs, pairs_within
 from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
@@ -53,6 +55,9 @@ N_DIAGNOSTICS = 7
 MIN_MACRO_FRACTION = 1.0 / 64.0
 # the neighbour list's skin beyond the macro step's, as a fraction of the smallest diameter
 LIST_MARGIN = 0.3
+# a lone particle's step may run on this far past the macro step's end, as a fraction of
+# swarm.macro_step (below one: a run pausing before its samples' last row ends inside them)
+RUN_ON = 0.9
 
 
 @kernel
@@ -144,21 +149,20 @@ def wall_rebound(t, dt, y, st_row, p, o, motion):
 
 
 @kernel
-def relative_speed_bound(t, dt, swarm, pos):
+def relative_speed_bound(t, dt, swarm, now, pos):
     """A bound on every particle's speed relative to the swarm's mean velocity over the next
     ``dt``: its speed now plus its fluid-driven acceleration (relative to the mean) over dt, and
-    what a rebound off the wall could add (``wall_rebound``). Fills ``pos`` with
-    the centres relative to the axis, z wrapped into the section."""
-    work, k, st, p_all, o, motion, length = (
-        swarm.work, swarm.k, swarm.st, swarm.p_all, swarm.o[0], swarm.motion, swarm.length
-    )  # fmt: skip
-    n = work.shape[0]
+    what a rebound off the wall could add (``wall_rebound``); ``now``: the states at t
+    (``states_at``). Fills ``pos`` with the centres relative to the axis, z wrapped into the
+    section."""
+    k, st, p_all, o, motion, length = swarm.k, swarm.st, swarm.p_all, swarm.o[0], swarm.motion, swarm.length
+    n = now.shape[0]
     mean_v = np.zeros(3)
     mean_a = np.zeros(3)
     n_free = 0
     for i in range(n):
         for c in range(3):
-            mean_v[c] += work[i, W_STATE, 3 + c] / n
+            mean_v[c] += now[i, 3 + c] / n
         if st[i].in_phase == 0:
             n_free += 1
             for c in range(3):
@@ -167,7 +171,7 @@ def relative_speed_bound(t, dt, swarm, pos):
         mean_a /= n_free
     bound = 0.0
     for i in range(n):
-        y = work[i, W_STATE]
+        y = now[i]
         xc, yc, vcx, vcy, _, _ = axis(t, y[2], motion)
         pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
         speed = math.sqrt((y[3] - mean_v[0]) ** 2 + (y[4] - mean_v[1]) ** 2 + (y[5] - mean_v[2]) ** 2)
@@ -196,21 +200,21 @@ def most_clusters_in_a_group(n, pairs, touching):
 
 
 @kernel
-def reach_terms(pairs, t, swarm):
+def reach_terms(pairs, t, swarm, now):
     """What decides at t which neighbour pairs may touch within a macro step, whatever its
     length (``reachable_pairs``): per pair its surface gap, relative speed and relative
     fluid-driven acceleration (0 where either is in a wall contact); per particle twice the
     speed relative to its partner where in a pair contact, its wall overlap and speed relative
-    to the wall, and whether it is in a wall contact."""
-    work, k, st, radii = swarm.work, swarm.k, swarm.st, swarm.radii
-    n = work.shape[0]
+    to the wall, and whether it is in a wall contact; ``now``: the states at t (``states_at``)."""
+    k, st, radii = swarm.k, swarm.st, swarm.radii
+    n = now.shape[0]
     gaps = np.empty(pairs.shape[0])
     speeds = np.empty(pairs.shape[0])
     accels = np.zeros(pairs.shape[0])
     pair_rebound = np.zeros(n)
     for q in range(pairs.shape[0]):
         i, j = pairs[q, 0], pairs[q, 1]
-        yi, yj = work[i, W_STATE], work[j, W_STATE]
+        yi, yj = now[i], now[j]
         dx, dy = yi[0] - yj[0], yi[1] - yj[1]
         dz = image_dz(yi[2] - yj[2], swarm.length)
         gaps[q] = math.sqrt(dx * dx + dy * dy + dz * dz) - radii[i] - radii[j]
@@ -228,9 +232,7 @@ def reach_terms(pairs, t, swarm):
     wall_speed = np.empty(n)
     in_wall = np.empty(n, dtype=np.bool_)
     for i in range(n):
-        wall_delta[i], wall_speed[i] = _wall_gap_speed(
-            t, work[i, W_STATE], swarm.p_all[i], swarm.o[0], swarm.motion
-        )
+        wall_delta[i], wall_speed[i] = _wall_gap_speed(t, now[i], swarm.p_all[i], swarm.o[0], swarm.motion)
         in_wall[i] = st[i].in_phase != 0
     return gaps, speeds, accels, pair_rebound, wall_delta, wall_speed, in_wall
 
@@ -337,30 +339,35 @@ def group_pairs(n, pairs):
 
 
 @kernel
-def advance_group(g, t, t_next, grouping, swarm, alone, together):
+def advance_group(g, t, t_next, grouping, swarm, alone, together, overrun):
     """Group g of ``grouping`` through the macro step (t, t_next): a lone particle by its own
-    stepper, a group together (``orelift.swarm.cluster.advance_cluster``; with ``together`` no
-    member leaves it). Returns the status code."""
+    stepper, its last free-flight step run on past t_next up to ``overrun`` (0: cut at t_next),
+    a group together from t, its members' pending steps cut back there
+    (``orelift.swarm.cluster.advance_cluster``; with ``together`` no member leaves it). Returns
+    the status code."""
     members = grouping.order[grouping.first[g] : grouping.first[g + 1]]
     if members.shape[0] == 1:
-        return own_stepper_advance(t_next, members[0], swarm)
-    pairs = grouping.local_pairs[grouping.pair_first[g] : grouping.pair_first[g + 1]]
-    code = advance_cluster(t, t_next, members, pairs, swarm, alone, together)
+        return own_stepper_advance(t_next, members[0], swarm, overrun)
     for i in members:
-        own_stepper_first_stage(t_next, i, swarm)
+        own_stepper_rewind(t, i, swarm)
+    pairs = grouping.local_pairs[grouping.pair_first[g] : grouping.pair_first[g + 1]]
+    code = advance_cluster(t, t_next, members, pairs, swarm, alone, together, overrun)
+    for i in members:
+        if swarm.st[i].t <= t_next:  # not one released to run on alone (its first stage is its own)
+            own_stepper_first_stage(t_next, i, swarm)
     return code
 
 
 @kernel
-def unresolved_contacts(candidates, swarm):
-    """The candidate pairs that overlap now without an open contact record: a contact whose onset
-    no group resolved (the macro step's bound, or a member's release from its group, did not
-    foresee it)."""
-    work, radii = swarm.work, swarm.radii
+def unresolved_contacts(candidates, swarm, now):
+    """The candidate pairs that overlap now (``now``: the states, ``states_at``) without an open
+    contact record: a contact whose onset no group resolved (the macro step's bound, or a
+    member's release from its group, did not foresee it)."""
+    radii = swarm.radii
     keep = np.zeros(candidates.shape[0], dtype=np.bool_)
     for q in range(candidates.shape[0]):
         i, j = candidates[q, 0], candidates[q, 1]
-        yi, yj = work[i, W_STATE], work[j, W_STATE]
+        yi, yj = now[i], now[j]
         dx, dy = yi[0] - yj[0], yi[1] - yj[1]
         dz = image_dz(yi[2] - yj[2], swarm.length)
         keep[q] = (
@@ -426,13 +433,13 @@ def restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone):
 
 
 @kernel(parallel=True)
-def advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, together):
+def advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, together, overrun):
     """The groups schedule[lane_first[l]:lane_first[l + 1]] of each lane l through the macro step
     (``advance_group``), the lanes in parallel; each group's status code into ``codes``."""
     for lane in prange(lane_first.shape[0] - 1):
         for r in range(lane_first[lane], lane_first[lane + 1]):
             g = schedule[r]
-            codes[g] = advance_group(g, t, t_next, grouping, swarm, alone, together)
+            codes[g] = advance_group(g, t, t_next, grouping, swarm, alone, together, overrun)
 
 
 @kernel(parallel=True)
@@ -454,6 +461,21 @@ def walk_all(t, states, p_all, o, motion, walk):
     for i in prange(n):
         refresh(t, dt, states[i], p_all[i], o[0], motion, walk[i])
     return t + dt
+
+
+@kernel
+def states_at(t, swarm, now):
+    """Every particle's state at t into ``now``: its stepper's, or on the dense output of its
+    pending step, one run past t (``orelift.core.integrator.pending_state``)."""
+    for i in range(now.shape[0]):
+        pending_state(t, swarm.work[i], swarm.k[i], swarm.st[i], now[i])
+
+
+@kernel
+def rewind_all(t, swarm):
+    """Every particle's pending step cut back at t (``orelift.swarm.cluster.own_stepper_rewind``)."""
+    for i in range(swarm.work.shape[0]):
+        own_stepper_rewind(t, i, swarm)
 
 
 @kernel
@@ -482,7 +504,7 @@ def _candidates(pos, radii, half_width, length, skin, listed):
 
 
 @kernel
-def _macro_step_pairs(t, dt, swarm, settings, pos, listed):
+def _macro_step_pairs(t, dt, swarm, settings, now, pos, listed):
     """The macro step from t, at most dt, and the neighbour pairs its groups are made of: short
     enough that the skin it needs stays below ``skin_fraction`` of the smallest diameter, halved
     (down to MIN_MACRO_FRACTION) while a group joins more than ``max_group`` contact clusters.
@@ -492,11 +514,11 @@ def _macro_step_pairs(t, dt, swarm, settings, pos, listed):
     n = swarm.work.shape[0]
     d_min = 2.0 * swarm.radii.min()
     dt = min(dt, settings.macro_step)
-    v_bound = relative_speed_bound(t, dt, swarm, pos)
+    v_bound = relative_speed_bound(t, dt, swarm, now, pos)
     dt = min(dt, settings.skin_fraction * d_min / (4.0 * v_bound))
     skin = 4.0 * v_bound * dt  # two particles closing at twice the bound, with a factor 2 to spare
     candidates, listed = _candidates(pos, swarm.radii, settings.pipe_radius, swarm.length, skin, listed)
-    terms = reach_terms(candidates, t, swarm)
+    terms = reach_terms(candidates, t, swarm, now)
     pairs, touching = reachable_pairs(candidates, dt, terms)
     while (
         dt > MIN_MACRO_FRACTION * settings.macro_step
@@ -508,23 +530,36 @@ def _macro_step_pairs(t, dt, swarm, settings, pos, listed):
     for i in range(n):
         while open_from[i] < swarm.n_pair_events[i] and not math.isnan(pair_events[i, open_from[i]].t_end):
             open_from[i] += 1
-    missed = unresolved_contacts(candidates, swarm).shape[0]
+    missed = unresolved_contacts(candidates, swarm, now).shape[0]
     return dt, candidates, pairs, touching, missed, listed
 
 
 @kernel
 def _redo_unresolved(
-    t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone
+    t,
+    t_next,
+    candidates,
+    pairs,
+    grouping,
+    codes,
+    saved,
+    pair_saved,
+    pair_first_saved,
+    swarm,
+    alone,
+    overrun,
+    now,
 ):
     """Redo, as one group held together, the groups of each contact found at the macro step's
     end that no group resolved, from the macro step's start (``orelift.swarm.rollback``), until
-    none is left or none can be redone so. Returns (the groups, their codes, how many contacts
-    were redone)."""
+    none is left or none can be redone so; ``now`` receives the states at its end
+    (``states_at``). Returns (the groups, their codes, how many contacts were redone)."""
     n = swarm.work.shape[0]
     redone = 0
     held = np.zeros(n, dtype=np.bool_)  # redone with its group held together
     while all_ok(codes):
-        unresolved, new_pairs = redoable(unresolved_contacts(candidates, swarm), pairs, held, n)
+        states_at(t_next, swarm, now)
+        unresolved, new_pairs = redoable(unresolved_contacts(candidates, swarm, now), pairs, held, n)
         if unresolved.shape[0] == 0:
             break
         redo = np.zeros(grouping.first.shape[0] - 1, dtype=np.bool_)
@@ -538,7 +573,9 @@ def _redo_unresolved(
         grouping = group_pairs(n, pairs)
         again = np.unique(grouping.group[back])
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
-        advance_lanes(again, np.arange(again.shape[0] + 1), codes, t, t_next, grouping, swarm, alone, True)
+        advance_lanes(
+            again, np.arange(again.shape[0] + 1), codes, t, t_next, grouping, swarm, alone, True, overrun
+        )
         held |= back
         redone += unresolved.shape[0]
     return grouping, codes, redone
@@ -563,21 +600,23 @@ def _tally(grouping, codes, counters, steps_before, alone, missed, redone, diagn
 
 
 @kernel
-def _section_update(t, t_voidage, swarm, settings, pos, z, volumes, rho_solid, diagnostics):
+def _section_update(t, t_voidage, swarm, settings, now, pos, z, volumes, rho_solid, diagnostics):
     """At the run's end, the contacts its last macro step missed (the others are found by the next
     step's search); else, where the held local voidage is due (every macro_step), each particle's
-    voidage and buoyancy density afresh (``set_voidage``). Returns (the next voidage update,
-    whether the particles' parameters changed)."""
-    work, length = swarm.work, swarm.length
-    for i in range(work.shape[0]):
-        y = work[i, W_STATE]
+    voidage and buoyancy density afresh (``set_voidage``), the pending steps cut back at t
+    (``rewind_all``: they ran on with the voidage before). ``now``: the states at t. Returns
+    (the next voidage update, whether the particles' parameters changed)."""
+    length = swarm.length
+    for i in range(now.shape[0]):
+        y = now[i]
         xc, yc, _, _, _, _ = axis(t, y[2], swarm.motion)
         pos[i, 0], pos[i, 1], pos[i, 2] = y[0] - xc, y[1] - yc, y[2] - length * math.floor(y[2] / length)
         z[i] = y[2]
     if t >= settings.t_end:
         overlapping = neighbour_pairs(pos, swarm.radii, settings.pipe_radius, length, 0.0)
-        diagnostics[D_MISSED_CONTACTS] += unresolved_contacts(overlapping, swarm).shape[0]
+        diagnostics[D_MISSED_CONTACTS] += unresolved_contacts(overlapping, swarm, now).shape[0]
         return t_voidage, False
+    rewind_all(t, swarm)
     eps = local_voidage(z, volumes, settings.pipe_radius, length, settings.slab)
     set_voidage(eps, rho_solid, settings.voidage_on, settings.mixture_buoyancy, swarm.p_all)
     return t + settings.macro_step, True
@@ -608,6 +647,9 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
     walking = swarm.o[0].dispersion != 0
     lone_walker = walking and n == 1
     flowing = flow.control[0] != FLOW_VELOCITY
+    # a lone particle's last step runs on past the macro step's end (its state there from the
+    # dense output) unless the fluid it sees changes at every macro step or the history commits
+    running_on = n > 1 and not walking and not flowing and swarm.o[0].history == 0
     section_held = n > 1 and (settings.voidage_on or settings.mixture_buoyancy)
     if flowing and not resume:
         flow_update(True, 0.0, y0, swarm, settings.pipe_radius, settings.slab, flow)
@@ -627,6 +669,8 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
     pos = np.empty((n, 3))
     listed = (np.zeros((0, 2), dtype=np.int64), np.empty((n, 3)), 0.0)  # no neighbour list yet
     z = np.empty(n)
+    now = np.empty((n, swarm.work.shape[2]))  # the states at t (``states_at``)
+    states_at(clock[0], swarm, now)
     saved = np.empty((n, snapshot_width(swarm)))
     steps_before = np.empty(n, dtype=np.int64)
     alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members released from their group
@@ -641,13 +685,16 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         missed = 0
         if n > 1:
             dt, candidates, pairs, touching, missed, listed = _macro_step_pairs(
-                t, dt, swarm, settings, pos, listed
+                t, dt, swarm, settings, now, pos, listed
             )
         t_next = t + dt if t + dt < t_end else t_end
         if walking and t_walk - t_next <= 1e-12 * t_walk:  # the macro step ends the walk's interval
             t_next = min(t_walk, t_end)
         if lone_walker:  # its interval ends at a step's end, as the single particle's does
             swarm.st[0].soft = interval_slack(t, t_next, t_end)
+        overrun = 0.0  # how far a lone particle's step may run on past t_next
+        if running_on and t_next < t_end:
+            overrun = min(t_end, t_next + RUN_ON * settings.macro_step)
         pair_first_saved = pair_rows_first(swarm.open_from, swarm.n_pair_events)
         pair_saved = np.empty(pair_first_saved[n], dtype=PAIR_RECORD_TYPE)
         save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone)
@@ -655,10 +702,11 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
         costs = group_costs(grouping.first, grouping.order, grouping.group, pairs, touching, swarm.st)
         schedule, lane_first = balanced_lanes(costs, settings.lanes)
-        advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, False)
+        advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, False, overrun)
         grouping, codes, redone = _redo_unresolved(
-            t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone
-        )
+            t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone,
+            overrun, now,
+        )  # fmt: skip
         for g in range(codes.shape[0]):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
@@ -673,7 +721,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         fresh = False  # the particles' values in p_all changed: their first stages afresh
         if n > 1 and (t >= t_end or (t >= t_voidage and section_held)):
             t_voidage, fresh = _section_update(
-                t, t_voidage, swarm, settings, pos, z, volumes, rho_solid, diagnostics
+                t, t_voidage, swarm, settings, now, pos, z, volumes, rho_solid, diagnostics
             )
         if flowing:
             flow_update(False, t, swarm.work[:, W_STATE], swarm, settings.pipe_radius, settings.slab, flow)

@@ -251,8 +251,10 @@ class SwarmRun:
 
     @property
     def samples_done(self) -> int:
-        """How many output times every particle has been sampled at."""
-        return self.base + int(self.st["i_out"].min())
+        """How many output times every particle has been sampled at, up to the time reached (a
+        lone particle's pending step may have sampled past it: ``orelift.core.integrator.rewind``)."""
+        reached = int(np.searchsorted(self.t_window, self.t, side="right"))
+        return self.base + min(int(self.st["i_out"].min()), reached)
 
     @property
     def t_window(self) -> np.ndarray:
