@@ -1,20 +1,22 @@
 """Cost of the swarm against the single particle, measured in one run on all cores.
 
-    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10] [--impact-step verlet]
-        [--contact-steps 100] [--json]
+    python benchmarks/bench_swarm.py [--counts 1 50 200 500 2000] [--periods 10]
+        [--impact-step dormand_prince] [--contact-steps 100] [--json]
 
 The paper's particle (d = 0.015 m, beta = 2) in a 1 m periodic section of the riser (D = 0.1 m),
 f D/U = 0.15, A/D = 1, for ``--periods`` periods; above 500 particles the section grows to keep
 500 per metre (11 % solids: 2000 particles in 1 m would be 45 %, beyond random placement). The
 fluid forces are held through the contact steps (``solver.contact_fluid_forces = "held"``;
-``--every-stage`` evaluates them at every stage; ``--impact-step verlet`` steps the wall impacts,
-the single particle's too, by the multirate step; ``--contact-steps`` sets solver.contact_steps,
-t_c/N, for the single particle too). Per count: integration wall time
+``--every-stage`` evaluates them at every stage). Each run steps its impacts as its case does by
+default, a swarm by the multirate step at t_c/30, one particle by Dormand-Prince at t_c/100;
+``--impact-step`` and ``--contact-steps`` set solver.impact_step and solver.contact_steps (t_c/N)
+for every run, the single particle's too. Per count: integration wall time
 (``SwarmResult.timing["integrate_s"]``, warm: the kernel is compiled by a first small run),
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved (and those redone for a
 contact between groups), and the cost per particle and period relative to the single-particle
-core (``orelift.simulate``, the median of five runs before the rows and five after), and the
+core (``orelift.simulate``, the median of five runs before the rows and five after), also
+against the single particle stepping its impacts as the swarm does, and the
 free-flight steps (those outside a wall or pair contact) per particle and period relative to the single
 particle's: where the swarm's cost beyond its contacts is. With 50,
 500 and 2000 among the counts, 50 and 200 particles also run at 11 % (0.1 and 0.4 m sections):
@@ -43,7 +45,7 @@ LAMMPS_CHUTE = 2e7  # particle-steps / s / core
 BASE = {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.length": 1.0}
 
 
-SETTINGS: dict = {}  # the solver settings of every run (``--impact-step``)
+SETTINGS: dict = {}  # the solver settings of every run (``--impact-step``, ``--contact-steps``)
 
 
 def run(
@@ -99,18 +101,34 @@ def main() -> None:
     ap.add_argument(
         "--flux-repeats", type=int, default=1, help="pairs of N = 500 runs, velocity and flux mode"
     )
-    ap.add_argument("--impact-step", choices=["dormand_prince", "verlet"], default="dormand_prince")
-    ap.add_argument("--contact-steps", type=int, default=100, help="solver.contact_steps (t_c/N)")
+    ap.add_argument(
+        "--impact-step",
+        choices=["dormand_prince", "verlet"],
+        help="solver.impact_step (default: each case's)",
+    )
+    ap.add_argument("--contact-steps", type=int, help="solver.contact_steps, t_c/N (default: each case's)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     fluid = "every_stage" if args.every_stage else "held"
-    SETTINGS["solver.impact_step"] = args.impact_step
-    SETTINGS["solver.contact_steps"] = args.contact_steps
+    for key, value in (
+        ("solver.impact_step", args.impact_step),
+        ("solver.contact_steps", args.contact_steps),
+    ):
+        if value is not None:
+            SETTINGS[key] = value
     run(2, 1.0, fluid)  # compile (or load) the kernels
     lone = load_case(None, {**BASE, **SETTINGS, "run.periods": args.periods})
+    swarm_case = load_case(None, {**BASE, **SETTINGS, "swarm.count": 2})
+    stepping = {
+        "solver.impact_step": swarm_case.impact_step,
+        "solver.contact_steps": swarm_case.contact_steps,
+    }
+    alike = load_case(None, {**BASE, **SETTINGS, **stepping, "run.periods": args.periods})  # as the swarm
     lone_timing = simulate(lone).timing  # warm
+    simulate(alike)
     lone_free = (lone_timing["steps"] - lone_timing["contact_steps"]) / args.periods
     singles = [simulate(lone).timing["integrate_s"] for _ in range(5)]
+    singles_alike = [simulate(alike).timing["integrate_s"] for _ in range(5)]
     rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
     by_n = {r["particles"]: r for r in rows}
     fixed = []  # at the 11 % of N = 500 and 2000: 50 and 200 particles in 0.1 and 0.4 m
@@ -135,9 +153,12 @@ def main() -> None:
     singles += [
         simulate(lone).timing["integrate_s"] for _ in range(5)
     ]  # before and after: a drifting machine
+    singles_alike += [simulate(alike).timing["integrate_s"] for _ in range(5)]
     single = statistics.median(singles) / args.periods
+    single_alike = statistics.median(singles_alike) / args.periods
     for r in rows + fixed:
         r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
+        r["cost_relative_to_single_stepped_alike"] = r["cost_per_particle_period_s"] / single_alike
         r["free_flight_steps_relative_to_single"] = r["free_flight_steps_per_particle_period"] / lone_free
     growth = None
     if fixed:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
@@ -150,10 +171,12 @@ def main() -> None:
         "machine_cores": numba.get_num_threads(),
         "periods": args.periods,
         "contact_fluid_forces": fluid,
-        "impact_step": args.impact_step,
-        "contact_steps": args.contact_steps,
+        "impact_step": {"swarm": swarm_case.impact_step, "single": lone.impact_step},
+        "contact_steps": {"swarm": swarm_case.contact_steps, "single": lone.contact_steps},
         "single_particle_core_s_per_period": single,
         "single_particle_runs_s": singles,
+        "single_particle_stepped_alike_s_per_period": single_alike,
+        "single_particle_stepped_alike_runs_s": singles_alike,
         "single_particle_free_flight_steps_per_period": lone_free,
         "rows": rows,
         "growth": growth,
@@ -165,18 +188,20 @@ def main() -> None:
         print(json.dumps(report, indent=2))
         return
     print(
-        f"single-particle core: {1e3 * single:.2f} ms per period; fluid forces in contact steps: {fluid}; "
-        f"impacts by {args.impact_step} at t_c/{args.contact_steps}"
+        f"single-particle core: {1e3 * single:.2f} ms per period, impacts by {lone.impact_step} at "
+        f"t_c/{lone.contact_steps} ({1e3 * single_alike:.2f} ms stepped as the swarm, by "
+        f"{swarm_case.impact_step} at t_c/{swarm_case.contact_steps}); fluid forces in contact steps: {fluid}"
     )
     print(
         f"{'N':>6} {'phi':>6} {'wall s':>8} {'steps/s/core':>13} {'in groups':>9} {'wall c.':>8} {'pair c.':>8} "
-        f"{'cost/single':>11} {'free/single':>11}"
+        f"{'cost/single':>11} {'alike':>6} {'free/single':>11}"
     )
     for r in rows:
         print(
             f"{r['particles']:>6} {r['solids_fraction'] or 0:>6.3f} {r['wall_s']:>8.2f} "
             f"{r['particle_steps_per_s_per_core']:>13.3g} {r['steps_in_groups_share']:>9.2f} {r['wall_contacts']:>8} "
             f"{r['pair_contacts']:>8} {r['cost_relative_to_single']:>11.2f} "
+            f"{r['cost_relative_to_single_stepped_alike']:>6.1f} "
             f"{r['free_flight_steps_relative_to_single']:>11.1f}"
         )
     if growth:

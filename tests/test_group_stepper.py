@@ -26,7 +26,7 @@ from orelift.swarm.cluster import PAIR_RECORD, advance_cluster
 from orelift.swarm.pair import pair_material
 from orelift.swarm.simulate import prepare_particles
 from orelift.swarm.state import Swarm
-from test_swarm import head_on
+from test_swarm import DORMAND_PRINCE, head_on
 
 X0, Z0, LENGTH = 0.02, 0.1, 0.5
 
@@ -63,7 +63,8 @@ def test_a_wall_contact_in_a_group_is_the_contact_taken_alone(history):
     below the particle's, so the group steps as the particle alone would): rebound, impulse,
     largest step in the impact, overlap, samples (with the history force) and the state after
     are those of the particle's own stepper, bit for bit."""
-    case = load_case(None, {"riser.motion.frequency": 1.5, "run.periods": 1, "forces.history": history})
+    settings = {"riser.motion.frequency": 1.5, "run.periods": 1, "forces.history": history, **DORMAND_PRINCE}
+    case = load_case(None, settings)  # the stepping named: one particle's and a swarm's defaults differ
     d = case.particle.diameter
     t_end = 0.25  # past the first wall contact (at 0.18 s)
     alone, p_all, o, motion, t_out = _steppers(case, [[X0, 0.0, Z0]])
@@ -130,4 +131,4 @@ def test_a_pair_contact_records_its_impulse_and_largest_step(speed):
     vz = res.dataset["vz"].to_numpy()[0]
     assert row.impulse_z == pytest.approx(mass * (vz[-1] - vz[0]), rel=1e-9)
     assert row.impulse_x == row.impulse_y == 0.0
-    assert row.max_step == pytest.approx(row.hertz_time / case.solver.contact_steps, rel=1e-12)
+    assert row.max_step == pytest.approx(row.hertz_time / case.contact_steps, rel=1e-12)

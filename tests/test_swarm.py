@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import VACUUM
-from orelift.config import ConfigError, load_case
+from orelift.config import ConfigError, from_toml, load_case, to_toml
 from orelift.core.integrator import W_LOAD, W_STATE
 from orelift.physics.contact import equivalent_modulus, hertz_contact_time
 from orelift.simulate import simulate
@@ -22,6 +22,10 @@ from orelift.swarm.simulate import SwarmRun, simulate_swarm
 from orelift.validation.contact import VERLET
 
 D_P, RHO_P = 0.015, 2000.0
+# the impact steps at the single particle's t_c/100 (a swarm's default: the multirate step at t_c/30)
+DORMAND_PRINCE = {"solver.impact_step": "dormand_prince", "solver.contact_steps": 100}
+MULTIRATE = {**VERLET, "solver.contact_steps": 100}
+SWARM_STEPPING = {**VERLET, "solver.contact_steps": 30}
 METRICS = ("xr_am_over_D", "vpxre_am_over_U", "vpz_ave_over_U", "vpz_am_over_U", "collisions_per_period")
 
 
@@ -174,7 +178,7 @@ def test_swarm_does_not_depend_on_the_thread_count():
 
 def head_on(speed, restitution, normal_force, **solver):
     """Two spheres on the axis of a still riser, closing along z at ``speed``, fluid forces off
-    (``solver``: extra settings, as ``VERLET``)."""
+    (``solver``: extra settings, as ``MULTIRATE``)."""
     case = load_case(
         None,
         {
@@ -197,7 +201,7 @@ def head_on(speed, restitution, normal_force, **solver):
     return case, res
 
 
-@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
+@pytest.mark.parametrize("solver", [DORMAND_PRINCE, MULTIRATE], ids=["dormand_prince", "verlet"])
 @pytest.mark.parametrize("normal_force", ["clipped", "attractive"])
 @pytest.mark.parametrize("speed", [0.1, 0.5, 2.0])
 def test_head_on_pair_restitution_and_momentum(speed, normal_force, solver):
@@ -218,7 +222,7 @@ def test_head_on_pair_restitution_by_the_multirate_step_at_t_c_over_30(restituti
     """At a third of the default contact steps the multirate pair impact still keeps e +- 0.002
     and the momentum to 1e-12 (its onset and close by Dormand-Prince, ``in_verlet_phase``)."""
     for speed in (0.1, 2.0):
-        _, res = head_on(speed, restitution, normal_force, **VERLET, **{"solver.contact_steps": 30})
+        _, res = head_on(speed, restitution, normal_force, **SWARM_STEPPING)
         (row,) = res.pair_contacts.itertuples()
         assert row.rebound_normal_speed / row.impact_normal_speed == pytest.approx(restitution, abs=0.002)
         assert row.steps < 80
@@ -227,7 +231,35 @@ def test_head_on_pair_restitution_by_the_multirate_step_at_t_c_over_30(restituti
         assert abs(vz[:, -1].sum() - vz[:, 0].sum()) <= 1e-12 * np.abs(vz[:, 0]).sum()
 
 
-@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
+def stepping(case):
+    """How ``case`` steps its impacts: the step and the steps per Hertz time."""
+    return case.impact_step, case.contact_steps
+
+
+def test_a_swarm_steps_its_impacts_by_the_multirate_step_at_t_c_over_30_unless_told():
+    """One particle keeps Dormand-Prince at t_c/100 (the path checked against the exact
+    solutions); a swarm defaults to the multirate step at t_c/30, as a DEM code steps its contacts
+    (the run bit for bit the one that names them, which the check above holds to e +- 0.002), and
+    to Dormand-Prince where spin needs the fluid at every stage; a named setting wins, also
+    through the case's TOML."""
+    assert stepping(load_case(None, {})) == ("dormand_prince", 100)
+    assert stepping(load_case(None, {"swarm.count": 2})) == ("verlet", 30)
+    assert stepping(load_case(None, {"swarm.concentration": 0.05})) == ("verlet", 30)
+    assert stepping(load_case(None, {"swarm.count": 2, "forces.rotation": True})) == ("dormand_prince", 30)
+    named = load_case(None, {"swarm.count": 2, **DORMAND_PRINCE})
+    assert stepping(named) == ("dormand_prince", 100)
+    assert stepping(from_toml(to_toml(named))) == ("dormand_prince", 100)
+    text = to_toml(load_case(None, {}))  # a single particle's whole file names no stepping
+    assert "contact_steps" not in text and "impact_step" not in text
+    _, default = head_on(0.5, 0.76, "clipped")
+    _, multirate = head_on(0.5, 0.76, "clipped", **SWARM_STEPPING)
+    _, full = head_on(0.5, 0.76, "clipped", **DORMAND_PRINCE)
+    assert default.pair_contacts.equals(multirate.pair_contacts)
+    assert default.timing["rhs_evaluations"] == multirate.timing["rhs_evaluations"]
+    assert default.timing["rhs_evaluations"] < 0.7 * full.timing["rhs_evaluations"]
+
+
+@pytest.mark.parametrize("solver", [DORMAND_PRINCE, MULTIRATE], ids=["dormand_prince", "verlet"])
 def test_a_member_that_cannot_reach_an_impact_waits_it_out_alone(solver):
     """A third sphere 0.1 mm beside one of a head-on pair, moving off sideways at 0.5 m/s, is in
     the pair's group for the macro step (it may reach them within it) but not within the impact:
@@ -258,7 +290,7 @@ def test_a_member_that_cannot_reach_an_impact_waits_it_out_alone(solver):
     (row,) = res.pair_contacts.itertuples()
     assert row.rebound_normal_speed / row.impact_normal_speed == pytest.approx(0.76, abs=0.002)
     steps = res.dataset["steps"].to_numpy()
-    assert steps[0] > case.solver.contact_steps and steps[1] > case.solver.contact_steps
+    assert steps[0] > case.contact_steps and steps[1] > case.contact_steps
     assert steps[2] < 20
     v = np.stack([res.dataset[c].to_numpy() for c in ("vx", "vy", "vz")])  # (component, particle, sample)
     np.testing.assert_array_equal(v[:, 2, -1], v[:, 2, 0])  # no force ever reached it
@@ -270,15 +302,17 @@ def test_pair_impacts_by_the_multirate_step_take_one_evaluation_a_step():
     step instead of six: the head-on impact's run takes under 0.7 of the evaluations (0.59
     measured, its free flight and the impact's first steps unchanged), its rebound within 1e-3 of
     the Dormand-Prince one."""
-    _, full = head_on(0.5, 0.76, "clipped")
-    _, multi = head_on(0.5, 0.76, "clipped", **VERLET)
+    _, full = head_on(0.5, 0.76, "clipped", **DORMAND_PRINCE)
+    _, multi = head_on(0.5, 0.76, "clipped", **MULTIRATE)
     assert multi.timing["rhs_evaluations"] < 0.7 * full.timing["rhs_evaluations"]
     (a,), (b,) = full.pair_contacts.itertuples(), multi.pair_contacts.itertuples()
     assert b.rebound_normal_speed == pytest.approx(a.rebound_normal_speed, rel=1e-3)
     assert b.rebound_normal_speed != a.rebound_normal_speed
 
 
-@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
+@pytest.mark.parametrize(
+    "solver", [DORMAND_PRINCE, MULTIRATE, {}], ids=["dormand_prince", "verlet", "swarm_default"]
+)
 @pytest.mark.parametrize("speed", [0.1, 2.0])
 def test_elastic_pair_contact_time_and_overlap_are_hertz(speed, solver):
     """e = 1: contact time 2.868 (M^2/(R E^2 v))^(1/5) and peak overlap (15 M v^2/(16 E sqrt R))^(2/5)
@@ -292,7 +326,9 @@ def test_elastic_pair_contact_time_and_overlap_are_hertz(speed, solver):
     assert row.max_overlap == pytest.approx(peak, rel=0.01)
 
 
-@pytest.mark.parametrize("solver", [{}, VERLET], ids=["dormand_prince", "verlet"])
+@pytest.mark.parametrize(
+    "solver", [DORMAND_PRINCE, MULTIRATE, {}], ids=["dormand_prince", "verlet", "swarm_default"]
+)
 @pytest.mark.parametrize("angle", [15.0, 45.0, 75.0])
 def test_oblique_pair_impacts_never_gain_energy(angle, solver):
     """Frictional oblique impacts (impact angle to the line of centres) lose kinetic energy and
@@ -336,7 +372,7 @@ def test_dilute_swarm_gives_the_single_particle_metrics():
     the riser by v_pz,ave, a trapezoidal mean of 40 samples a period, the swarm's flow is its
     particles' exact mean rise)."""
     base = {"riser.motion.frequency": 1.5, "run.samples_per_period": 40}
-    single = simulate(load_case(None, base))
+    single = simulate(load_case(None, {**base, **SWARM_STEPPING}))  # impacts stepped as the swarm's
     for extra, tol in (({}, 0.01), ({"swarm.voidage_drag": "none", "swarm.buoyancy": "fluid"}, 1e-5)):
         res = simulate_swarm(
             load_case(None, {**base, "swarm.concentration": 0.001, "swarm.length": 2.0, **extra})

@@ -275,8 +275,10 @@ class Solver(_Section):
     rtol: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-8
     atol: Positive = Field(1e-10, description="absolute tolerance on m, m/s [-]")
     max_step: Positive = Field(0.05, description="largest free-flight step [s]")
-    contact_steps: Annotated[int, Field(ge=10)] = Field(
-        100, description="steps per Hertz contact time t_c in contact [-]"
+    contact_steps: Annotated[int, Field(ge=10)] | None = Field(
+        None,
+        description="steps per Hertz contact time t_c in an impact [-] (default: 100 for one particle, "
+        "30 in a swarm)",
     )
     paper_max_step: Positive = Field(1e-4, description="free-flight max step in 'paper' mode [s]")
     paper_contact_step: Positive = Field(1e-7, description="fixed contact step in 'paper' mode [s]")
@@ -290,12 +292,13 @@ class Solver(_Section):
         "at their value at the step start through its stages (refreshed every step; not with "
         "forces.rotation or forces.added_mass_derivative = 'path')",
     )
-    impact_step: Literal["dormand_prince", "verlet"] = Field(
-        "dormand_prince",
-        description="a step through an impact (the first 4 Hertz times of a wall contact, at t_c/N): "
+    impact_step: Literal["dormand_prince", "verlet"] | None = Field(
+        None,
+        description="a step through an impact (the first 4 Hertz times of a contact, at t_c/N): "
         "Dormand-Prince 5(4), or the multirate velocity-Verlet step, one contact-force evaluation a "
         "step with the fluid forces held and refreshed every 10th (compiled backend; not with "
-        "forces.rotation, forces.added_mass_derivative = 'path' or solver.mode = 'paper')",
+        "forces.rotation, forces.added_mass_derivative = 'path' or solver.mode = 'paper'). Default: "
+        "Dormand-Prince for one particle; in a swarm the multirate step, where it applies",
     )
     max_overlap: Annotated[float, Field(gt=0, lt=1)] = Field(
         0.05, description="overlap beyond this fraction of d stops the case (wall_penetration) [-]"
@@ -325,6 +328,8 @@ class Wear(_Section):
 
 
 AVERAGING_PERIODS = 20  # the paper's metric window, in periods
+CONTACT_STEPS = 100  # steps per Hertz time in an impact, one particle
+SWARM_CONTACT_STEPS = 30  # and in a swarm
 
 
 class Run(_Section):
@@ -574,6 +579,27 @@ class Case(_Section):
         if periods is None:
             raise ValueError("run.averaging_periods is unset: the case was not validated")
         return periods
+
+    @property
+    def impact_step(self) -> str:
+        """``solver.impact_step``, or its default (docs/model.md §4): Dormand-Prince for one
+        particle, the path checked against the exact solutions; in a swarm, whose contacts are
+        most of its work, the multirate step, as a DEM code steps its contacts, unless
+        forces.rotation or forces.added_mass_derivative = 'path' need the fluid at every stage."""
+        if self.solver.impact_step is not None:
+            return self.solver.impact_step
+        multirate = self.is_swarm and not (
+            self.forces.rotation or self.forces.added_mass_derivative == "path"
+        )
+        return "verlet" if multirate else "dormand_prince"
+
+    @property
+    def contact_steps(self) -> int:
+        """``solver.contact_steps``, or its default: t_c/100 for one particle, t_c/30 in a swarm
+        (every contact check passes at t_c/30 with either impact step: docs/verification.md §2)."""
+        if self.solver.contact_steps is not None:
+            return self.solver.contact_steps
+        return SWARM_CONTACT_STEPS if self.is_swarm else CONTACT_STEPS
 
     @property
     def is_swarm(self) -> bool:

@@ -321,11 +321,11 @@ def pack(case: Case) -> tuple[np.void, np.void, np.ndarray]:
     o["hold_fluid"] = sv.contact_fluid_forces == "held"
     o["dispersion"] = _DISPERSION_CODES[fc.turbulent_dispersion]
     o["seed"] = fc.dispersion_seed
-    o["impact_verlet"] = sv.impact_step == "verlet"
+    o["impact_verlet"] = case.impact_step == "verlet"
     o["rtol"] = sv.rtol
     o["atol"] = sv.atol
     o["h_free"] = sv.paper_max_step if paper else sv.max_step
-    o["contact_steps"] = sv.contact_steps
+    o["contact_steps"] = case.contact_steps
     o["h_contact_fixed"] = sv.paper_contact_step
     o["contact_margin"] = sv.paper_contact_margin if paper else 0.0
     o["max_overlap"] = sv.max_overlap
