@@ -95,6 +95,35 @@ def test_a_run_resumed_from_its_checkpoint_is_the_run(tmp_path, name, uninterrup
     assert_same_run(uninterrupted[name], resumed.finish())
 
 
+def test_a_run_resumed_from_any_of_its_checkpoints_is_the_run(tmp_path):
+    """Resumed from each of its checkpoints (every quarter period, two periods), the run ends as
+    the run that was never stopped, bit for bit. At some of them a lone particle's pending step
+    had sampled past the time reached: those samples, not yet in the store, come back from the
+    checkpoint (without them the resumed trajectory had gaps after the checkpoint)."""
+    import shutil
+
+    case = load_case(None, COLLIDING | {"run.periods": 2})
+    reference = simulate_swarm(case)
+    work = tmp_path / "run"
+    work.mkdir()
+    copies: list = []
+
+    def keep_each_checkpoint(_):
+        path = work / checkpoint.CHECKPOINT
+        if path.exists() and (not copies or copies[-1][0] != path.stat().st_mtime_ns):
+            copies.append((path.stat().st_mtime_ns, shutil.copytree(work, tmp_path / f"c{len(copies)}")))
+
+    checkpoint.run_checkpointed(work, SwarmRun.start(case), case, ("p", 0.25), keep_each_checkpoint)
+    assert len(copies) >= 6
+    ahead = 0
+    for _, folder in copies:
+        ahead += bool(np.isfinite(checkpoint.read_checkpoint(folder)[1]["samples_ahead"]).any())
+        resumed, started, every = checkpoint.resume_run(folder)
+        checkpoint.run_checkpointed(folder, resumed, started, every)
+        assert_same_run(reference, resumed.finish())
+    assert ahead > 0
+
+
 def test_a_checkpoint_of_another_case_or_version_is_refused(tmp_path, monkeypatch):
     stopped_after_first_checkpoint(tmp_path, 0.2)
     with pytest.raises(ConfigError, match="another case"):

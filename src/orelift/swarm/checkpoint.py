@@ -5,7 +5,8 @@ integration changes (``orelift.swarm.simulate.STATE_ARRAYS`` and the section's `
 steppers, their history modes, the contact records with their springs, the voidage and flow
 in ``p_all``, the counters, the random walks and the clocks) with the case as TOML and the
 version that wrote it; the samples are in the run's store (``orelift.swarm.stream``), written
-before it. It is written to a temporary file renamed into place: a kill leaves the last one
+before it, but for those that a lone particle's pending step took past the time reached
+(``samples_ahead``). It is written to a temporary file renamed into place: a kill leaves the last one
 whole. The resumed run makes the same macro steps as the run that was not stopped, so it ends
 with the same result bit for bit.
 """
@@ -61,6 +62,7 @@ def save_checkpoint(folder: Path, run: SwarmRun, case: Case, every: tuple[str, f
     arrays |= {f"flow_{i}": a for i, a in enumerate(run.flow)}
     arrays["events"] = run.events[:, : int(run.st["n_ev"].max())]  # the records written
     arrays["pair_events"] = run.pair_events[:, : int(run.n_pair.max())]
+    arrays["samples_ahead"] = run.samples[:, run.samples_done - run.base : int(run.st["i_out"].max())]
     meta = {
         "orelift_version": __version__,
         "config_toml": to_toml(case),
@@ -130,6 +132,9 @@ def resume_run(folder: Path, case: Case | None = None) -> tuple[SwarmRun, Case, 
     run.wall = float(meta["integrate_s"])
     run.base, run.written, run.store = int(meta["base"]), tuple(meta["written"]), store
     stream.reopen(run)
+    ahead = arrays["samples_ahead"]  # sampled past the time reached, not in the store
+    filled = run.samples_done - run.base
+    run.samples[:, filled : filled + ahead.shape[1]] = ahead
     unit, amount = meta["every"]
     return run, started, (unit, float(amount))
 
