@@ -436,11 +436,11 @@ class Swarm(_Section):
         None, description="largest macro step [s] (default: 1/50 of the metric period)"
     )
     skin: Annotated[float, Field(gt=0, le=0.5, allow_inf_nan=False)] = Field(
-        0.2,
+        0.4,
         description="largest neighbour skin as a fraction of the smallest diameter; it bounds the macro step [-]",
     )
     max_group: Annotated[int, Field(ge=2)] = Field(
-        8,
+        32,
         description="the macro step is shortened while a group of particles that may touch within it is larger "
         "(down to 1/64 of swarm.macro_step) [-]",
     )
