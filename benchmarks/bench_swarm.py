@@ -15,8 +15,9 @@ for every run, the single particle's too. Per count: integration wall time
 particle-steps (every accepted step of every particle, in its own stepper or its group's),
 particle-steps per second and per core, wall and pair contacts resolved (and those redone for a
 contact between groups), and the cost per particle and period relative to the single-particle
-core (``orelift.simulate``, the median of five runs before the rows and five after), also
-against the single particle stepping its impacts as the swarm does, and the
+core (``orelift.simulate``, the median of three runs just before the row and three just after:
+the box drifts within a run), also against the single particle stepping its impacts as the
+swarm does, and the
 free-flight steps (those outside a wall or pair contact) per particle and period relative to the single
 particle's: where the swarm's cost beyond its contacts is. With 50,
 500 and 2000 among the counts, 50 and 200 particles also run at 11 % (0.1 and 0.4 m sections):
@@ -46,6 +47,16 @@ BASE = {"riser.motion.frequency": 1.5, "riser.motion.amplitude": 0.1, "swarm.len
 
 
 SETTINGS: dict = {}  # the solver settings of every run (``--impact-step``, ``--contact-steps``)
+SINGLES: dict = {}  # the single-particle cases timed beside every row: its defaults, stepped as the swarm
+SINGLE_REPEATS = 3  # runs of each just before a row and just after
+
+
+def single_runs() -> dict[str, list[float]]:
+    """SINGLE_REPEATS timed runs of each case in SINGLES."""
+    return {
+        name: [simulate(c).timing["integrate_s"] for _ in range(SINGLE_REPEATS)]
+        for name, c in SINGLES.items()
+    }
 
 
 def run(
@@ -64,9 +75,13 @@ def run(
             **flow,
         },
     )
+    before = single_runs()
     res = simulate_swarm(case)
+    after = single_runs()
+    single, alike = (statistics.median(before[k] + after[k]) / periods for k in ("lone", "alike"))
     t = res.timing
     cores = numba.get_num_threads()
+    cost = t["integrate_s"] / count / periods
     return {
         "particles": count,
         "status": res.status,
@@ -86,7 +101,11 @@ def run(
         "largest_group": t["largest_group"],
         "missed_contacts": t["missed_contacts"],
         "redone_contacts": t["redone_contacts"],
-        "cost_per_particle_period_s": t["integrate_s"] / count / periods,
+        "cost_per_particle_period_s": cost,
+        "single_particle_core_s_per_period": single,
+        "single_particle_stepped_alike_s_per_period": alike,
+        "cost_relative_to_single": cost / single,
+        "cost_relative_to_single_stepped_alike": cost / alike,
         "transport_velocity_over_U": res.metrics["transport_velocity_over_U"] if res.metrics else None,
     }
 
@@ -116,7 +135,6 @@ def main() -> None:
     ):
         if value is not None:
             SETTINGS[key] = value
-    run(2, 1.0, fluid)  # compile (or load) the kernels
     lone = load_case(None, {**BASE, **SETTINGS, "run.periods": args.periods})
     swarm_case = load_case(None, {**BASE, **SETTINGS, "swarm.count": 2})
     stepping = {
@@ -124,11 +142,11 @@ def main() -> None:
         "solver.contact_steps": swarm_case.contact_steps,
     }
     alike = load_case(None, {**BASE, **SETTINGS, **stepping, "run.periods": args.periods})  # as the swarm
+    SINGLES.update(lone=lone, alike=alike)
     lone_timing = simulate(lone).timing  # warm
     simulate(alike)
+    run(2, 1.0, fluid)  # compile (or load) the kernels
     lone_free = (lone_timing["steps"] - lone_timing["contact_steps"]) / args.periods
-    singles = [simulate(lone).timing["integrate_s"] for _ in range(5)]
-    singles_alike = [simulate(alike).timing["integrate_s"] for _ in range(5)]
     rows = [run(n, args.periods, fluid) for n in sorted(set([1] + args.counts))]
     by_n = {r["particles"]: r for r in rows}
     fixed = []  # at the 11 % of N = 500 and 2000: 50 and 200 particles in 0.1 and 0.4 m
@@ -150,15 +168,9 @@ def main() -> None:
             "ratio": statistics.median(flux_s) / statistics.median(velocity_s),
             "particle_steps_ratio": flux_row["particle_steps"] / by_n[500]["particle_steps"],
         }
-    singles += [
-        simulate(lone).timing["integrate_s"] for _ in range(5)
-    ]  # before and after: a drifting machine
-    singles_alike += [simulate(alike).timing["integrate_s"] for _ in range(5)]
-    single = statistics.median(singles) / args.periods
-    single_alike = statistics.median(singles_alike) / args.periods
+    single = statistics.median(r["single_particle_core_s_per_period"] for r in rows)
+    single_alike = statistics.median(r["single_particle_stepped_alike_s_per_period"] for r in rows)
     for r in rows + fixed:
-        r["cost_relative_to_single"] = r["cost_per_particle_period_s"] / single
-        r["cost_relative_to_single_stepped_alike"] = r["cost_per_particle_period_s"] / single_alike
         r["free_flight_steps_relative_to_single"] = r["free_flight_steps_per_particle_period"] / lone_free
     growth = None
     if fixed:  # T(2000)/T(50) against N log N's 40 ln 2000 / ln 50
@@ -173,10 +185,8 @@ def main() -> None:
         "contact_fluid_forces": fluid,
         "impact_step": {"swarm": swarm_case.impact_step, "single": lone.impact_step},
         "contact_steps": {"swarm": swarm_case.contact_steps, "single": lone.contact_steps},
-        "single_particle_core_s_per_period": single,
-        "single_particle_runs_s": singles,
+        "single_particle_core_s_per_period": single,  # the median over the rows
         "single_particle_stepped_alike_s_per_period": single_alike,
-        "single_particle_stepped_alike_runs_s": singles_alike,
         "single_particle_free_flight_steps_per_period": lone_free,
         "rows": rows,
         "growth": growth,
