@@ -535,42 +535,46 @@ def test_size_distributions_are_reproducible_and_truncated():
     assert d1.max() < case.riser.diameter and np.median(d1) == pytest.approx(0.015, rel=0.05)
 
 
-def test_a_member_out_of_reach_leaves_its_group():
-    """A group member that no partner can reach before the macro step's end goes on alone; one
-    that a rebounding contact partner could still reach stays (the macro step's bound)."""
+def test_a_group_falls_into_the_parts_that_cannot_reach_each_other():
+    """A group splits into the parts that no partner of another part can reach before the
+    horizon (the macro step's bound): a member out of reach of a pair in contact is a part of its
+    own for 0.1 ms, not for 10 ms; and two contacts apart are two parts, each stepped on its own
+    (so that neither pair is stepped at t_c/N for the other's impact)."""
     from orelift.core.params import N_STATE
-    from orelift.swarm.cluster import releasable_members
+    from orelift.swarm.cluster import group_parts
     from orelift.swarm.simulate import prepare_particles
 
-    case = load_case(None, {"swarm.count": 3, "riser.motion.amplitude": 0.0, "swarm.length": 0.3})
+    case = load_case(None, {"swarm.count": 4, "riser.motion.amplitude": 0.0, "swarm.length": 0.3})
     _, p_all, o, motion, _ = prepare_particles(case, None, None)
-    yy = np.zeros(3 * N_STATE + 9)
-    for m, (x, z, vz) in enumerate([(0.0, 0.1, 0.25), (0.0, 0.1 + D_P - 1e-5, -0.25), (0.03, 0.1, 0.0)]):
-        yy[m * N_STATE], yy[m * N_STATE + 2], yy[m * N_STATE + 5] = x, z, vz
-    members = np.arange(3)
-    pairs = np.array([[0, 1], [0, 2], [1, 2]])
-    pair_rec = np.array([0, -1, -1])  # the first two are in contact
-    wall_in = np.array([-0.0425, -0.0425, -0.0125])
-    released = np.zeros(3, dtype=np.bool_)
-    args = (
-        np.zeros_like(yy),
-        members,
-        pairs,
-        pair_rec,
-        np.zeros(3, dtype=np.int64),
-        wall_in,
-        np.full(3, D_P / 2),
-        p_all,
-        o,
-        motion,
-        0.3,
-        released,
-    )
-    # the third's gap 15 mm; its partners rebound at up to 2 x 0.5 m/s: out of reach for 0.1 ms, not for 10 ms
-    assert releasable_members(0.0, 1e-4, yy, *args)
-    assert released.tolist() == [False, False, True]
-    assert not releasable_members(0.0, 1e-2, yy, *args)
-    assert not released.any()
+
+    def parts(states, pairs, pair_rec, wall_in, horizon):
+        n = len(states)
+        yy = np.zeros(n * N_STATE + 3 * len(pairs))
+        for m, (x, z, vz) in enumerate(states):
+            yy[m * N_STATE], yy[m * N_STATE + 2], yy[m * N_STATE + 5] = x, z, vz
+        label = np.full(n, -1)
+        args = (
+            np.zeros_like(yy),
+            np.arange(n),
+            np.array(pairs),
+            np.array(pair_rec),
+            np.zeros(n, dtype=np.int64),
+        )
+        count = group_parts(
+            0.0, horizon, yy, *args, np.array(wall_in), np.full(n, D_P / 2), p_all, o, motion, 0.3, label
+        )
+        return count, label.tolist()
+
+    # the first two in contact; the third's gap 15 mm, its partners rebound at up to 2 x 0.5 m/s
+    three = [(0.0, 0.1, 0.25), (0.0, 0.1 + D_P - 1e-5, -0.25), (0.03, 0.1, 0.0)]
+    walls = [-0.0425, -0.0425, -0.0125]
+    assert parts(three, [[0, 1], [0, 2], [1, 2]], [0, -1, -1], walls, 1e-4) == (2, [0, 0, 1])
+    assert parts(three, [[0, 1], [0, 2], [1, 2]], [0, -1, -1], walls, 1e-2) == (1, [0, 0, 0])
+    # two pairs in contact 0.1 m apart along the riser, a candidate pair between them
+    four = three[:2] + [(0.0, 0.2, 0.25), (0.0, 0.2 + D_P - 1e-5, -0.25)]
+    pairs = [[0, 1], [1, 2], [2, 3]]
+    assert parts(four, pairs, [0, -1, 0], [-0.0425] * 4, 1e-4) == (2, [0, 0, 1, 1])
+    assert parts(four, pairs, [0, -1, 0], [-0.0425] * 4, 0.1) == (1, [0, 0, 0, 0])
 
 
 def test_full_contact_records_are_given_room(monkeypatch, tmp_path):

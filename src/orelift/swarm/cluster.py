@@ -2,8 +2,8 @@
 Dormand-Prince 5(4) step for all members, its error the largest of the members' norms, every
 member's wall contact and the pairs' contacts (``orelift.swarm.pair``) in the right-hand side,
 each contact's start and end located on the dense output, and the step held at t_c/N through
-the first Hertz times of every impact; a member that no partner can reach any more leaves the
-group for its own stepper (docs/model.md §7.1).
+the first Hertz times of every impact; the group falls apart as it goes into the parts that
+cannot reach each other, each on its own steps (docs/model.md §7.1).
 """
 
 import math
@@ -59,10 +59,10 @@ PAIR_RECORD = np.dtype(
 )
 PAIR_RECORD_TYPE = numba.from_dtype(PAIR_RECORD)
 
-# accepted steps of a group between two looks for members that can go on alone
-RELEASE_EVERY = 8
-# members that no other can reach within this many Hertz times from an impact's start wait it
-# out on their own steppers, not at t_c/N in the group
+# accepted steps of a group between two looks for the parts it falls into
+SPLIT_EVERY = 8
+# the parts that cannot meet within this many Hertz times from an impact's start wait it
+# out apart, each on its own steps, not at t_c/N in the group
 PARK_HERTZ_TIMES = 1.5
 
 
@@ -836,7 +836,7 @@ def _scatter(t, h, i_out, code, grp, n_steps_contact, g):
 
 
 @kernel
-def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace):
+def _segment(t0, t1, members, pairs, swarm, label, together, park, workspace):
     """Integrate the particles ``members`` (global indices, ascending) together from t0 towards
     t1; ``pairs`` are the candidate pairs as rows (a, b), a < b, of local member indices. In
     ``swarm`` (``orelift.swarm.state.Swarm``) each member's state is ``work[i, 0]`` (in, and
@@ -848,12 +848,13 @@ def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace)
     SUSTAINED_CONTACT t_c are stepped at t_c/N, and each member's error is taken as its own
     stepper takes it. Wall contacts go to ``events[i]``, pair contacts to ``pair_events[first
     particle]`` (``open_from[i]``: where i's open pair records begin). Unless ``together``, every
-    RELEASE_EVERY steps the members that no other can reach before t1 (``releasable_members``)
-    are marked in ``released`` and the segment ends there; with ``park`` too, where a contact
-    starts and every RELEASE_EVERY steps in an impact, those that no other can reach before the
-    impact's end (``_impact_end``). ``workspace``: the group's arrays (``_workspace``). Returns
-    (status code, time reached, the time the members marked go on alone to: t1, or the impact's
-    end)."""
+    SPLIT_EVERY steps the group is split into the parts that cannot reach each other before t1
+    (``group_parts``, each member's part into ``label``) and the segment ends there if there are
+    several; with ``park`` too, where a contact starts and every SPLIT_EVERY steps in an
+    impact, into the parts that cannot reach each other before the impact's end
+    (``_impact_end``). ``workspace``: the group's arrays (``_workspace``). Returns (status code,
+    time reached, the time the parts go on apart to: t1, or the impact's end; the number of
+    parts)."""
     # views without reference counts (orelift.core.borrowed): these arrays, shared by all threads,
     # are passed on at every stage, each pass an atomic count on one shared cache line
     grp = _Group(
@@ -878,7 +879,7 @@ def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace)
     accepted = 0
     t_stop = t1
     rejected, h_rejected, err_rejected, nan_trials, h_uncut = stepper.controller_start(h)
-    released[:] = False
+    n_parts = 1
     while t < t1 and code == status.OK:
         h, contact_step, impact, edge = _step_limit(h, t, grp, h_free, n_steps_contact, g)
         h_uncut = h
@@ -941,18 +942,22 @@ def _segment(t0, t1, members, pairs, swarm, released, together, park, workspace)
         n_verlet += 1 if by_verlet else 0
         if code != status.OK or together:
             continue
-        args = (g.pair_rec, g.wall_open, g.wall_in, radii, p_all, o, motion, length, released)
-        if accepted % RELEASE_EVERY == 0 and releasable_members(t, t1, g.yy, g.k[0], members, pairs, *args):
-            break
-        if park and (started or accepted % RELEASE_EVERY == 1):  # members that can wait out an impact
-            t_park = min(t1, _impact_end(t, grp, g))
-            if t_park > t and releasable_members(t, t_park, g.yy, g.k[0], members, pairs, *args):
-                t_stop = t_park
+        args = (g.pair_rec, g.wall_open, g.wall_in, radii, p_all, o, motion, length, label)
+        if accepted % SPLIT_EVERY == 0:
+            n_parts = group_parts(t, t1, g.yy, g.k[0], members, pairs, *args)
+            if n_parts > 1:
                 break
+        if park and (started or accepted % SPLIT_EVERY == 1):  # parts that can wait out an impact apart
+            t_park = min(t1, _impact_end(t, grp, g))
+            if t_park > t:
+                n_parts = group_parts(t, t_park, g.yy, g.k[0], members, pairs, *args)
+                if n_parts > 1:
+                    t_stop = t_park
+                    break
     if t >= t1 and h < h_uncut:  # the cut step: the next goes on at the length before it
         h = h_uncut
     _scatter(t, h, i_out, code, grp, n_steps_contact, g)
-    return code, t, t_stop
+    return code, t, t_stop, n_parts
 
 
 @kernel
@@ -966,14 +971,24 @@ def open_pair_record(i, j, pair_events, n_pair_events, open_from):
 
 
 @kernel
-def releasable_members(
-    t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_in, radii, p_all, o, motion, length, released
+def _root(label, m):
+    """The representative of m's part in the union-find forest ``label`` (paths halved)."""
+    while label[m] != m:
+        label[m] = label[label[m]]
+        m = label[m]
+    return m
+
+
+@kernel
+def group_parts(
+    t, t1, yy, dy, members, pairs, pair_rec, wall_open, wall_in, radii, p_all, o, motion, length, label
 ):
-    """Mark in ``released`` the members that can go on alone until t1: in no contact, and no
-    partner able to reach them by t1 by the macro step's bound (``orelift.swarm.driver.
-    reachable_pairs``: twice the gap they can close at their relative speed and acceleration,
-    plus twice the speed of a partner that may rebound off the wall or is in a pair contact).
-    Returns whether any is. ``dy`` is the group's derivative at t."""
+    """The parts the group falls into until t1: members joined by an open pair contact, or by a
+    candidate pair whose partners may reach each other by t1 by the macro step's bound
+    (``orelift.swarm.driver.reachable_pairs``: twice the gap they can close at their relative
+    speed and acceleration, plus twice the speed of a partner that may rebound off the wall or is
+    in a contact). Each member's part, numbered from 0 in the order of its first member, into
+    ``label``; returns the number of parts. ``dy`` is the group's derivative at t."""
     n_m = members.shape[0]
     ns = (yy.shape[0] - 3 * pairs.shape[0]) // n_m
     dt = t1 - t
@@ -993,24 +1008,37 @@ def releasable_members(
             rebound[a] = max(rebound[a], 2.0 * speed)
             rebound[b] = max(rebound[b], 2.0 * speed)
     for m in range(n_m):
-        released[m] = not busy[m]
+        label[m] = m
     for q in range(pairs.shape[0]):
         a, b = pairs[q, 0], pairs[q, 1]
-        if not (released[a] or released[b]):
+        ra, rb = _root(label, a), _root(label, b)
+        if ra == rb:
             continue
-        ya, yb = yy[a * ns : (a + 1) * ns], yy[b * ns : (b + 1) * ns]
-        gap = pair_geometry(ya, yb, radii[members[a]], radii[members[b]], length)[0]
-        da = 0.0
-        if not (busy[a] or busy[b]):
-            lo_a, lo_b = a * ns + 3, b * ns + 3
-            da = math.sqrt(
-                (dy[lo_a] - dy[lo_b]) ** 2
-                + (dy[lo_a + 1] - dy[lo_b + 1]) ** 2
-                + (dy[lo_a + 2] - dy[lo_b + 2]) ** 2
-            )
-        if gap <= 2.0 * dt * (_pair_speed(ya, yb) + da * dt + rebound[a] + rebound[b]):
-            released[a] = released[b] = False
-    return released.any()
+        linked = pair_rec[q] >= 0
+        if not linked:
+            ya, yb = yy[a * ns : (a + 1) * ns], yy[b * ns : (b + 1) * ns]
+            gap = pair_geometry(ya, yb, radii[members[a]], radii[members[b]], length)[0]
+            da = 0.0
+            if not (busy[a] or busy[b]):
+                lo_a, lo_b = a * ns + 3, b * ns + 3
+                da = math.sqrt(
+                    (dy[lo_a] - dy[lo_b]) ** 2
+                    + (dy[lo_a + 1] - dy[lo_b + 1]) ** 2
+                    + (dy[lo_a + 2] - dy[lo_b + 2]) ** 2
+                )
+            linked = gap <= 2.0 * dt * (_pair_speed(ya, yb) + da * dt + rebound[a] + rebound[b])
+        if linked:
+            label[max(ra, rb)] = min(ra, rb)
+    for m in range(n_m):
+        label[m] = _root(label, m)
+    part = -np.ones(n_m, dtype=np.int64)
+    n_parts = 0
+    for m in range(n_m):
+        if part[label[m]] < 0:
+            part[label[m]] = n_parts
+            n_parts += 1
+        label[m] = part[label[m]]
+    return n_parts
 
 
 @kernel
@@ -1046,20 +1074,14 @@ def own_stepper_rewind(t, i, swarm):
 
 
 @kernel
-def _alone_to(t, t_stop, members, marked, swarm, alone, overrun):
-    """The ``marked`` members from t to t_stop on their own steppers, their last free-flight
-    steps run on up to ``overrun`` (0: cut at t_stop; ``alone[i]`` receives the steps member i
-    took so). Returns the status code."""
-    code = status.OK
-    for m in range(members.shape[0]):
-        if marked[m]:
-            i = members[m]
-            own_stepper_first_stage(t, i, swarm)
-            before = swarm.counters[i, C_STEPS]
-            own_code = own_stepper_advance(t_stop, i, swarm, overrun)
-            alone[i] += swarm.counters[i, C_STEPS] - before
-            if own_code != status.OK:
-                code = own_code
+def _alone(t, t_stop, i, swarm, alone, overrun):
+    """Member i from t to t_stop on its own stepper, its last free-flight step run on up to
+    ``overrun`` (0: cut at t_stop; ``alone[i]`` receives the steps it took so). Returns its
+    status code."""
+    own_stepper_first_stage(t, i, swarm)
+    before = swarm.counters[i, C_STEPS]
+    code = own_stepper_advance(t_stop, i, swarm, overrun)
+    alone[i] += swarm.counters[i, C_STEPS] - before
     return code
 
 
@@ -1077,53 +1099,32 @@ def _kept(members, pairs, keep):
 
 
 @kernel
-def _segments(t, t1, members, pairs, swarm, alone, together, park, overrun):
-    """The group from t towards t1 by ``_segment``s: a member that no other can reach any more
-    goes on alone to t1 (its last step run on up to ``overrun``), the others together. Returns (status code, time reached, the members
-    and pairs left together, and where a segment stopped for an impact (``park``): the members
-    that wait it out and the impact's end, else t1)."""
-    released = np.zeros(members.shape[0], dtype=np.bool_)
-    while True:
-        ws = _workspace(members.shape[0], pairs.shape[0], swarm.work.shape[2])
-        code, t, t_stop = _segment(t, t1, members, pairs, swarm, released, together, park, ws)
-        if code != status.OK or t >= t1 or t_stop < t1:
-            return code, t, members, pairs, released, t_stop
-        n_left = members.shape[0] - released.sum()
-        if n_left == 1:  # the last one goes on alone too
-            released[:] = True
-        code = _alone_to(t, t1, members, released, swarm, alone, overrun)
-        if code != status.OK or n_left <= 1:
-            return code, t1, members, pairs, released, t1
-        members, pairs = _kept(members, pairs, ~released)
-        released = np.zeros(members.shape[0], dtype=np.bool_)
-
-
-@kernel
 def advance_cluster(t0, t1, members, pairs, swarm, alone, together, overrun):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
-    as local indices) from t0 to t1 (``_segment``): a member that no other can reach any more
-    (``releasable_members``) goes on alone with its own stepper
-    (``orelift.core.integrator.advance``) to t1, its last step run on up to ``overrun`` (0: cut
-    at t1), and one that no other can reach before an
-    impact in the group ends waits it out alone and rejoins the group there, so that a member
-    near a contact is not stepped at t_c/N for it, unless ``together``; ``alone[i]`` receives the
-    steps member i took alone. Returns the status code."""
-    members = members.copy()
-    pairs = pairs.copy()
-    t = t0
-    while True:
-        code, t, members, pairs, parked, t_park = _segments(
-            t, t1, members, pairs, swarm, alone, together, True, overrun
-        )
-        if code != status.OK or t >= t1:
-            return code
-        code = _alone_to(t, t_park, members, parked, swarm, alone, 0.0)
-        in_impact_members, in_impact_pairs = _kept(members, pairs, ~parked)
-        if code == status.OK and in_impact_members.shape[0] == 1:
-            code = _alone_to(t, t_park, in_impact_members, np.ones(1, dtype=np.bool_), swarm, alone, 0.0)
-        elif code == status.OK:
-            args = (swarm, alone, together, False, 0.0)
-            code = _segments(t, t_park, in_impact_members, in_impact_pairs, *args)[0]
-        if code != status.OK:
-            return code
-        t = t_park
+    as local indices) from t0 to t1 (``_segment``), unless ``together`` split as it goes into the
+    parts that cannot reach each other (``group_parts``), each part on its own steps: a part that
+    cannot meet the others before t1 goes on apart to t1, and where an impact starts the parts
+    that cannot meet before it ends go apart to its end and join again there, so that a member
+    near a contact is not stepped at t_c/N for it. A part of one member goes on with its own
+    stepper (``orelift.core.integrator.advance``), its last step to t1 run on up to ``overrun``
+    (0: cut at t1); ``alone[i]`` receives the steps member i took so. Returns the status code."""
+    # the work left: (members, their pairs, from, to, whether a part may wait an impact out apart),
+    # the last taken first
+    work = [(members.copy(), pairs.copy(), t0, t1, True)]
+    code = status.OK
+    while len(work) > 0 and code == status.OK:
+        m, q, t, t_to, park = work.pop()
+        if m.shape[0] == 1:
+            code = _alone(t, t_to, m[0], swarm, alone, overrun if t_to == t1 else 0.0)
+            continue
+        label = np.zeros(m.shape[0], dtype=np.int64)
+        ws = _workspace(m.shape[0], q.shape[0], swarm.work.shape[2])
+        code, t, t_stop, n_parts = _segment(t, t_to, m, q, swarm, label, together, park, ws)
+        if code != status.OK or t >= t_to:
+            continue
+        if t_stop < t_to:  # the parts apart through the impact, then together again
+            work.append((m, q, t_stop, t_to, park))
+        for part in range(n_parts):
+            m_part, q_part = _kept(m, q, label == part)
+            work.append((m_part, q_part, t, t_stop, park and t_stop == t_to))
+    return code

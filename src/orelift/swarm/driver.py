@@ -37,6 +37,7 @@ from orelift.swarm.neighbours import image_dz, largest_drift, neighbour_pairs, p
 from orelift.swarm.rollback import pair_rows_first, restore, save, snapshot_width
 from orelift.swarm.section import FLOW_VELOCITY, MIN_VOIDAGE, flow_update, slab_weights
 from orelift.swarm.state import Grouping
+from orelift.swarm.work_queue import take_next
 
 # diagnostics of a run
 (
@@ -279,35 +280,6 @@ def group_costs(first, order, group, pairs, touching, st):
 
 
 @kernel
-def balanced_lanes(cost, lanes):
-    """The groups shared between ``lanes`` threads, largest estimated cost first, each to the
-    lane with the least work so far (longest processing time first, Graham 1969): the groups of
-    lane l are schedule[lane_first[l]:lane_first[l + 1]]. The parallel loop's own even split of
-    the groups by index leaves the threads waiting on the few groups in contact."""
-    n = cost.shape[0]
-    lanes = max(1, min(lanes, n))
-    by_cost = np.argsort(-cost, kind="mergesort")
-    load = np.zeros(lanes)
-    lane_of = np.empty(n, dtype=np.int64)
-    for r in range(n):
-        g = by_cost[r]
-        lane = np.argmin(load)
-        lane_of[g] = lane
-        load[lane] += cost[g]
-    count = np.zeros(lanes + 1, dtype=np.int64)
-    for g in range(n):
-        count[lane_of[g] + 1] += 1
-    lane_first = np.cumsum(count)
-    fill = lane_first[:-1].copy()
-    schedule = np.empty(n, dtype=np.int64)
-    for r in range(n):
-        g = by_cost[r]
-        schedule[fill[lane_of[g]]] = g
-        fill[lane_of[g]] += 1
-    return schedule, lane_first
-
-
-@kernel
 def set_voidage(eps, rho_solid, voidage_on, mixture_buoyancy, p_all):
     """Each particle's voidage (drag correction) and buoyancy density from the local voidage
     ``eps``: the mixture's eps rho_f + (1 - eps) rho_s, rho_s the swarm's mean solid density."""
@@ -353,7 +325,7 @@ def advance_group(g, t, t_next, grouping, swarm, alone, together, overrun):
     pairs = grouping.local_pairs[grouping.pair_first[g] : grouping.pair_first[g + 1]]
     code = advance_cluster(t, t_next, members, pairs, swarm, alone, together, overrun)
     for i in members:
-        if swarm.st[i].t <= t_next:  # not one released to run on alone (its first stage is its own)
+        if swarm.st[i].t <= t_next:  # not one split off to run on alone (its first stage is its own)
             own_stepper_first_stage(t_next, i, swarm)
     return code
 
@@ -362,7 +334,7 @@ def advance_group(g, t, t_next, grouping, swarm, alone, together, overrun):
 def unresolved_contacts(candidates, swarm, now):
     """The candidate pairs that overlap now (``now``: the states, ``states_at``) without an open
     contact record: a contact whose onset no group resolved (the macro step's bound, or a
-    member's release from its group, did not foresee it)."""
+    group falling apart into parts, did not foresee it)."""
     radii = swarm.radii
     keep = np.zeros(candidates.shape[0], dtype=np.bool_)
     for q in range(candidates.shape[0]):
@@ -381,7 +353,7 @@ def unresolved_contacts(candidates, swarm, now):
 def redoable(unresolved, pairs, held, n):
     """Of the ``unresolved`` contacts, those a redo can resolve: a pair not yet among ``pairs``
     (the two groups become one, or the pair joins its group), or one whose group, not yet
-    ``held`` together, let a member go on alone too early. Returns them and, of them, the new pairs."""
+    ``held`` together, fell apart too early. Returns them and, of them, the new pairs."""
     keys = np.sort(pairs[:, 0] * n + pairs[:, 1])
     redo = np.zeros(unresolved.shape[0], dtype=np.bool_)
     new = np.zeros(unresolved.shape[0], dtype=np.bool_)
@@ -432,13 +404,26 @@ def restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone):
             alone[i] = 0
 
 
+@kernel
+def advance_groups(order, lanes, codes, t, t_next, grouping, swarm, alone, together, overrun):
+    """The groups ``order`` through the macro step (``advance_group``) by ``lanes`` threads, each
+    taking the next group in that order as it comes free (a dynamic schedule: the groups' work is
+    hard to foresee); each group's status code into ``codes``."""
+    _advance_taken(
+        np.zeros(1, dtype=np.int64), order, lanes, codes, t, t_next, grouping, swarm, alone, together, overrun
+    )
+
+
 @kernel(parallel=True)
-def advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, together, overrun):
-    """The groups schedule[lane_first[l]:lane_first[l + 1]] of each lane l through the macro step
-    (``advance_group``), the lanes in parallel; each group's status code into ``codes``."""
-    for lane in prange(lane_first.shape[0] - 1):
-        for r in range(lane_first[lane], lane_first[lane + 1]):
-            g = schedule[r]
+def _advance_taken(taken, order, lanes, codes, t, t_next, grouping, swarm, alone, together, overrun):
+    """``advance_groups`` with the shared count of the groups taken (``orelift.swarm.work_queue``;
+    made by the caller: numba does not see that ``take_next`` writes it)."""
+    for _ in prange(lanes):
+        while True:
+            r = take_next(taken)
+            if r >= order.shape[0]:
+                break
+            g = order[r]
             codes[g] = advance_group(g, t, t_next, grouping, swarm, alone, together, overrun)
 
 
@@ -549,11 +534,13 @@ def _redo_unresolved(
     alone,
     overrun,
     now,
+    lanes,
 ):
     """Redo, as one group held together, the groups of each contact found at the macro step's
     end that no group resolved, from the macro step's start (``orelift.swarm.rollback``), until
     none is left or none can be redone so; ``now`` receives the states at its end
-    (``states_at``). Returns (the groups, their codes, how many contacts were redone)."""
+    (``states_at``); ``lanes`` threads share them. Returns (the groups, their codes, how many
+    contacts were redone)."""
     n = swarm.work.shape[0]
     redone = 0
     held = np.zeros(n, dtype=np.bool_)  # redone with its group held together
@@ -573,9 +560,7 @@ def _redo_unresolved(
         grouping = group_pairs(n, pairs)
         again = np.unique(grouping.group[back])
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
-        advance_lanes(
-            again, np.arange(again.shape[0] + 1), codes, t, t_next, grouping, swarm, alone, True, overrun
-        )
+        advance_groups(again, lanes, codes, t, t_next, grouping, swarm, alone, True, overrun)
         held |= back
         redone += unresolved.shape[0]
     return grouping, codes, redone
@@ -630,7 +615,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
     checkpoint: the macro steps are those of the run without the pause, which ``resume``
     continues bit for bit). Each macro step (``_macro_step_pairs``) advances every group of the
     neighbour pairs that may touch within it (``advance_group``), the groups shared between
-    ``settings.lanes`` threads (``balanced_lanes``); a contact found at its end that no group
+    ``settings.lanes`` threads (``advance_groups``); a contact found at its end that no group
     resolved puts the groups of its pair back to be redone as one (``_redo_unresolved``). A
     macro step that fills a particle's contact records is put back whole and the run returns
     EVENT_OVERFLOW with ``clock`` (the time, the next voidage update, the next walk) set to go on
@@ -673,7 +658,7 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
     states_at(clock[0], swarm, now)
     saved = np.empty((n, snapshot_width(swarm)))
     steps_before = np.empty(n, dtype=np.int64)
-    alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members released from their group
+    alone = np.zeros(n, dtype=np.int64)  # steps taken alone by members split off from their group
     t, t_voidage, t_walk = clock[0], clock[1], clock[2]  # the local voidage is held for swarm.macro_step
     code = status.OK
     while t < t_end and code == status.OK:
@@ -701,11 +686,11 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         grouping = group_pairs(n, pairs)
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
         costs = group_costs(grouping.first, grouping.order, grouping.group, pairs, touching, swarm.st)
-        schedule, lane_first = balanced_lanes(costs, settings.lanes)
-        advance_lanes(schedule, lane_first, codes, t, t_next, grouping, swarm, alone, False, overrun)
+        by_cost = np.argsort(-costs, kind="mergesort")  # the largest first (Graham 1969)
+        advance_groups(by_cost, settings.lanes, codes, t, t_next, grouping, swarm, alone, False, overrun)
         grouping, codes, redone = _redo_unresolved(
             t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone,
-            overrun, now,
+            overrun, now, settings.lanes,
         )  # fmt: skip
         for g in range(codes.shape[0]):
             if codes[g] != status.OK and code == status.OK:
