@@ -118,7 +118,7 @@ def main() -> None:
         "--every-stage", action="store_true", help="fluid forces at every stage of a contact step"
     )
     ap.add_argument(
-        "--flux-repeats", type=int, default=1, help="pairs of N = 500 runs, velocity and flux mode"
+        "--flux-repeats", type=int, default=1, help="pairs of N = 500 runs, velocity and flux mode (0: none)"
     )
     ap.add_argument(
         "--impact-step",
@@ -153,7 +153,9 @@ def main() -> None:
     if 50 in by_n and 500 in by_n and 2000 in by_n:
         fixed = [run(n, args.periods, fluid, n / 500) for n in (50, 200)] + [by_n[500], by_n[2000]]
     flux_mode = None
-    if 500 in by_n:  # the two-way coupled section against the prescribed profile, by turns
+    if (
+        500 in by_n and args.flux_repeats > 0
+    ):  # the two-way coupled section against the prescribed profile, by turns
         j_m = bulk_velocity(lone)
         velocity_s, flux_s = [by_n[500]["wall_s"]], []
         for k in range(args.flux_repeats):

@@ -971,12 +971,29 @@ def open_pair_record(i, j, pair_events, n_pair_events, open_from):
 
 
 @kernel
-def _root(label, m):
-    """The representative of m's part in the union-find forest ``label`` (paths halved)."""
-    while label[m] != m:
-        label[m] = label[label[m]]
-        m = label[m]
-    return m
+def find_root(parent, i):
+    """The root of i's tree in the union-find forest ``parent`` (paths halved on the way)."""
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@kernel
+def component_labels(parent):
+    """Each node's tree in the union-find forest ``parent``, numbered from 0 in the order of its
+    first node; returns (the labels, the number of trees)."""
+    n = parent.shape[0]
+    of_root = -np.ones(n, dtype=np.int64)
+    label = np.empty(n, dtype=np.int64)
+    count = 0
+    for i in range(n):
+        r = find_root(parent, i)
+        if of_root[r] < 0:
+            of_root[r] = count
+            count += 1
+        label[i] = of_root[r]
+    return label, count
 
 
 @kernel
@@ -1011,7 +1028,7 @@ def group_parts(
         label[m] = m
     for q in range(pairs.shape[0]):
         a, b = pairs[q, 0], pairs[q, 1]
-        ra, rb = _root(label, a), _root(label, b)
+        ra, rb = find_root(label, a), find_root(label, b)
         if ra == rb:
             continue
         linked = pair_rec[q] >= 0
@@ -1029,15 +1046,8 @@ def group_parts(
             linked = gap <= 2.0 * dt * (_pair_speed(ya, yb) + da * dt + rebound[a] + rebound[b])
         if linked:
             label[max(ra, rb)] = min(ra, rb)
-    for m in range(n_m):
-        label[m] = _root(label, m)
-    part = -np.ones(n_m, dtype=np.int64)
-    n_parts = 0
-    for m in range(n_m):
-        if part[label[m]] < 0:
-            part[label[m]] = n_parts
-            n_parts += 1
-        label[m] = part[label[m]]
+    parts, n_parts = component_labels(label)
+    label[:] = parts
     return n_parts
 
 

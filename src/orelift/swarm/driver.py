@@ -28,6 +28,8 @@ from orelift.core.integrator import (
 from orelift.swarm.cluster import (
     PAIR_RECORD_TYPE,
     advance_cluster,
+    component_labels,
+    find_root,
     open_pair_record,
     own_stepper_advance,
     own_stepper_first_stage,
@@ -62,45 +64,29 @@ RUN_ON = 0.9
 
 
 @kernel
-def _find(parent, i):
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i
-
-
-@kernel
 def groups_of(n, pairs):
     """Connected components of the pair graph: (order, start, local, group) with the particles of
     group g at order[start[g]:start[g + 1]] ascending, each particle's index within its group and
     its group."""
     parent = np.arange(n)
     for q in range(pairs.shape[0]):
-        a, b = _find(parent, pairs[q, 0]), _find(parent, pairs[q, 1])
+        a, b = find_root(parent, pairs[q, 0]), find_root(parent, pairs[q, 1])
         if a != b:
             parent[max(a, b)] = min(a, b)
-    root = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        root[i] = _find(parent, i)
-    label = -np.ones(n, dtype=np.int64)
-    n_groups = 0
-    for i in range(n):
-        if label[root[i]] < 0:
-            label[root[i]] = n_groups
-            n_groups += 1
+    label, n_groups = component_labels(parent)
     count = np.zeros(n_groups + 1, dtype=np.int64)
     for i in range(n):
-        count[label[root[i]] + 1] += 1
+        count[label[i] + 1] += 1
     start = np.cumsum(count)
     fill = start[:-1].copy()
     order = np.empty(n, dtype=np.int64)
     local = np.empty(n, dtype=np.int64)
     for i in range(n):  # ascending i: each group's members come out sorted
-        g = label[root[i]]
+        g = label[i]
         local[i] = fill[g] - start[g]
         order[fill[g]] = i
         fill[g] += 1
-    return order, start, local, label[root]
+    return order, start, local, label
 
 
 @kernel
