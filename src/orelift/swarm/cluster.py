@@ -1111,8 +1111,8 @@ def _kept(members, pairs, keep):
 @kernel
 def advance_cluster(t0, t1, members, pairs, swarm, alone, together, overrun):
     """Integrate the group ``members`` (global indices, ascending; ``pairs`` its candidate pairs
-    as local indices) from t0 to t1 (``_segment``), unless ``together`` split as it goes into the
-    parts that cannot reach each other (``group_parts``), each part on its own steps: a part that
+    as local indices) from t0 to t1 (``_segment``), falling apart as it goes (unless ``together``)
+    into the parts that cannot reach each other (``group_parts``), each on its own steps: a part that
     cannot meet the others before t1 goes on apart to t1, and where an impact starts the parts
     that cannot meet before it ends go apart to its end and join again there, so that a member
     near a contact is not stepped at t_c/N for it. A part of one member goes on with its own
