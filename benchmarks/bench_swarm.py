@@ -153,9 +153,8 @@ def main() -> None:
     if 50 in by_n and 500 in by_n and 2000 in by_n:
         fixed = [run(n, args.periods, fluid, n / 500) for n in (50, 200)] + [by_n[500], by_n[2000]]
     flux_mode = None
-    if (
-        500 in by_n and args.flux_repeats > 0
-    ):  # the two-way coupled section against the prescribed profile, by turns
+    # the two-way coupled section against the prescribed profile, by turns
+    if 500 in by_n and args.flux_repeats > 0:
         j_m = bulk_velocity(lone)
         velocity_s, flux_s = [by_n[500]["wall_s"]], []
         for k in range(args.flux_repeats):
