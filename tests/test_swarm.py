@@ -15,7 +15,7 @@ from orelift.physics.contact import equivalent_modulus, hertz_contact_time
 from orelift.simulate import simulate
 from orelift.swarm.checkpoint import run_checkpointed
 from orelift.swarm.cluster import PAIR_RECORD_TYPE
-from orelift.swarm.driver import restore_marked, save_all
+from orelift.swarm.driver import keep_state, restore_marked
 from orelift.swarm.result import open_swarm
 from orelift.swarm.rollback import pair_rows_first, snapshot_width
 from orelift.swarm.simulate import SwarmRun, simulate_swarm
@@ -650,13 +650,15 @@ def test_a_macro_step_put_back_is_the_state_it_began_with():
     pair_first = pair_rows_first(s.open_from, s.n_pair_events)
     pair_saved = np.empty(pair_first[n], dtype=PAIR_RECORD_TYPE)
     steps_before, alone = np.empty(n, dtype=np.int64), np.ones(n, dtype=np.int64)
-    save_all(saved, pair_saved, pair_first, s, steps_before, alone)
+    rows = (saved, pair_saved, pair_first, steps_before)
+    for i in range(n):
+        keep_state(i, rows, s, alone)
     for arr in (s.work, s.k, s.terms, s.hs):  # the macro step
         arr[...] = rng.normal(size=arr.shape)
     s.st["i_out"][:], s.counters[:], s.p_all["cn"][:] = 20, 0, 0.0
     s.events["t_start"][::2, 2] = 7.0
     s.pair_events["t_start"][:, :2] = 7.0
-    restore_marked(np.ones(n, dtype=np.bool_), saved, pair_saved, pair_first, s, alone)
+    restore_marked(np.ones(n, dtype=np.bool_), rows, s, alone)
     for name, value in before.items():
         assert getattr(s, name).tobytes() == value.tobytes(), name
     assert np.array_equal(s.work[:, [W_STATE, W_LOAD]], kept[0]) and np.array_equal(s.k[:, 0], kept[1])

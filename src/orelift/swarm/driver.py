@@ -297,13 +297,17 @@ def group_pairs(n, pairs):
 
 
 @kernel
-def advance_group(g, t, t_next, grouping, swarm, alone, together, overrun):
-    """Group g of ``grouping`` through the macro step (t, t_next): a lone particle by its own
-    stepper, its last free-flight step run on past t_next up to ``overrun`` (0: cut at t_next),
-    a group together from t, its members' pending steps cut back there
-    (``orelift.swarm.cluster.advance_cluster``; with ``together`` no member leaves it). Returns
-    the status code."""
+def advance_group(g, t, t_next, grouping, swarm, kept, alone, together, overrun):
+    """Group g of ``grouping`` through the macro step (t, t_next), its members' states first kept
+    in ``kept`` (``keep_state``; not with ``together``: a group redone was put back to them): a
+    lone particle by its own stepper, its last free-flight step run on past t_next up to
+    ``overrun`` (0: cut at t_next), a group together from t, its members' pending steps cut back
+    there (``orelift.swarm.cluster.advance_cluster``; with ``together`` no member leaves it).
+    Returns the status code."""
     members = grouping.order[grouping.first[g] : grouping.first[g + 1]]
+    if not together:
+        for i in members:
+            keep_state(i, kept, swarm, alone)
     if members.shape[0] == 1:
         return own_stepper_advance(t_next, members[0], swarm, overrun)
     for i in members:
@@ -370,20 +374,23 @@ def start_all(y0, swarm):
 
 
 @kernel
-def save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone):
-    """Every particle's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``,
-    inlined: a call per particle that hands on the whole ``swarm`` took four times as long as the
-    copies; serial: inlined into a parallel loop, ``restore`` came out wrong)."""
-    for i in range(saved.shape[0]):
-        save(i, saved[i], pair_saved, pair_first_saved, swarm)
-        steps_before[i] = swarm.counters[i, C_STEPS]
-        alone[i] = 0
+def keep_state(i, kept, swarm, alone):
+    """Particle i's stepper state kept at the macro step's start (``orelift.swarm.rollback.save``,
+    inlined), by its group's thread (``advance_group``: no other group writes i's rows), and its
+    step count then; ``kept``: (the saved rows, the saved pair records, where each particle's
+    begin, the step counts)."""
+    saved, pair_saved, pair_first_saved, steps_before = kept
+    save(i, saved[i], pair_saved, pair_first_saved, swarm)
+    steps_before[i] = swarm.counters[i, C_STEPS]
+    alone[i] = 0
 
 
 @kernel
-def restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone):
-    """The particles marked in ``back`` put back to the macro step's start
-    (``orelift.swarm.rollback.restore``, inlined; serial as ``save_all``)."""
+def restore_marked(back, kept, swarm, alone):
+    """The particles marked in ``back`` put back to the macro step's start as ``keep_state`` kept
+    them (``orelift.swarm.rollback.restore``, inlined; serial: inlined into a parallel loop, the
+    samples' clearing was lost)."""
+    saved, pair_saved, pair_first_saved, _ = kept
     for i in range(back.shape[0]):
         if back[i]:
             restore(i, saved[i], pair_saved, pair_first_saved, swarm)
@@ -391,17 +398,16 @@ def restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone):
 
 
 @kernel
-def advance_groups(order, lanes, codes, t, t_next, grouping, swarm, alone, together, overrun):
+def advance_groups(order, lanes, codes, t, t_next, grouping, swarm, kept, alone, together, overrun):
     """The groups ``order`` through the macro step (``advance_group``) by ``lanes`` threads, each
     taking the next group in that order as it comes free (a dynamic schedule: the groups' work is
     hard to foresee); each group's status code into ``codes``."""
-    _advance_taken(
-        np.zeros(1, dtype=np.int64), order, lanes, codes, t, t_next, grouping, swarm, alone, together, overrun
-    )
+    taken = np.zeros(1, dtype=np.int64)
+    _advance_taken(taken, order, lanes, codes, t, t_next, grouping, swarm, kept, alone, together, overrun)
 
 
 @kernel(parallel=True)
-def _advance_taken(taken, order, lanes, codes, t, t_next, grouping, swarm, alone, together, overrun):
+def _advance_taken(taken, order, lanes, codes, t, t_next, grouping, swarm, kept, alone, together, overrun):
     """``advance_groups`` with the shared count of the groups taken (``orelift.swarm.work_queue``;
     made by the caller: numba does not see that ``take_next`` writes it)."""
     for _ in prange(lanes):
@@ -410,7 +416,7 @@ def _advance_taken(taken, order, lanes, codes, t, t_next, grouping, swarm, alone
             if r >= order.shape[0]:
                 break
             g = order[r]
-            codes[g] = advance_group(g, t, t_next, grouping, swarm, alone, together, overrun)
+            codes[g] = advance_group(g, t, t_next, grouping, swarm, kept, alone, together, overrun)
 
 
 @kernel(parallel=True)
@@ -513,9 +519,7 @@ def _redo_unresolved(
     pairs,
     grouping,
     codes,
-    saved,
-    pair_saved,
-    pair_first_saved,
+    kept,
     swarm,
     alone,
     overrun,
@@ -541,12 +545,12 @@ def _redo_unresolved(
         back = np.zeros(n, dtype=np.bool_)
         for i in range(n):
             back[i] = redo[grouping.group[i]]
-        restore_marked(back, saved, pair_saved, pair_first_saved, swarm, alone)
+        restore_marked(back, kept, swarm, alone)
         pairs = np.concatenate((pairs, new_pairs))
         grouping = group_pairs(n, pairs)
         again = np.unique(grouping.group[back])
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
-        advance_groups(again, lanes, codes, t, t_next, grouping, swarm, alone, True, overrun)
+        advance_groups(again, lanes, codes, t, t_next, grouping, swarm, kept, alone, True, overrun)
         held |= back
         redone += unresolved.shape[0]
     return grouping, codes, redone
@@ -667,22 +671,22 @@ def run_swarm(y0, swarm, settings, clock, diagnostics, walk, flow, resume):
         if running_on and t_next < t_end:
             overrun = min(t_end, t_next + RUN_ON * settings.macro_step)
         pair_first_saved = pair_rows_first(swarm.open_from, swarm.n_pair_events)
-        pair_saved = np.empty(pair_first_saved[n], dtype=PAIR_RECORD_TYPE)
-        save_all(saved, pair_saved, pair_first_saved, swarm, steps_before, alone)
+        kept = (saved, np.empty(pair_first_saved[n], dtype=PAIR_RECORD_TYPE), pair_first_saved, steps_before)
         grouping = group_pairs(n, pairs)
         codes = np.zeros(grouping.first.shape[0] - 1, dtype=np.int64)
         costs = group_costs(grouping.first, grouping.order, grouping.group, pairs, touching, swarm.st)
         by_cost = np.argsort(-costs, kind="mergesort")  # the largest first (Graham 1969)
-        advance_groups(by_cost, settings.lanes, codes, t, t_next, grouping, swarm, alone, False, overrun)
+        advance_groups(
+            by_cost, settings.lanes, codes, t, t_next, grouping, swarm, kept, alone, False, overrun
+        )
         grouping, codes, redone = _redo_unresolved(
-            t, t_next, candidates, pairs, grouping, codes, saved, pair_saved, pair_first_saved, swarm, alone,
-            overrun, now, settings.lanes,
-        )  # fmt: skip
+            t, t_next, candidates, pairs, grouping, codes, kept, swarm, alone, overrun, now, settings.lanes
+        )
         for g in range(codes.shape[0]):
             if codes[g] != status.OK and code == status.OK:
                 code = codes[g]
         if code == status.EVENT_OVERFLOW:  # the whole macro step back, for the caller to make room
-            restore_marked(np.ones(n, dtype=np.bool_), saved, pair_saved, pair_first_saved, swarm, alone)
+            restore_marked(np.ones(n, dtype=np.bool_), kept, swarm, alone)
             break
         _tally(grouping, codes, swarm.counters, steps_before, alone, missed, redone, diagnostics)
         t = t_next
